@@ -155,3 +155,23 @@ def test_all_nan_curves_still_plot(tmp_path):
     assert_png(F.plot_learning_curves([curve], tmp_path / "lc.png"))
     pca = PcaCurve(np.array([0.6, 0.4]), np.array([1, 2]), np.full(2, np.nan), np.full(2, np.nan))
     assert_png(F.plot_pca_curve(pca, tmp_path / "pca.png"))
+
+
+# ----------------------------------------------------------------------------- paper vs run
+
+
+def test_paired_bars_with_missing_values_and_errors(tmp_path):
+    out = F.plot_paired_bars(["pitcher", "soda can", "cd case"], {"paper": [56, 55, np.nan], "simulation": [12, 12, 12]},
+                             tmp_path / "bars.png", "grasps", "Grasps per object", errors={"simulation": [1, 1, 2]})
+    assert_png(out)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(labels=[], series={"a": []}), "nothing to plot"),
+    (dict(labels=["x"], series={}), "no series"),
+    (dict(labels=["x", "y"], series={"a": [1.0]}), "expected shape"),
+    (dict(labels=["x"], series={"a": [1.0]}, errors={"b": [0.1]}), "no series named"),
+])
+def test_paired_bars_rejects_bad_input(tmp_path, kw, match):
+    with pytest.raises(ReportError, match=match):
+        F.plot_paired_bars(path=tmp_path / "b.png", xlabel="x", title="t", **kw)

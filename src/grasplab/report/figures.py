@@ -576,3 +576,66 @@ def plot_metric_screen(screen: MetricScreen, path: str | Path, title: str | None
                            Line2D([], [], color=GUIDE, linestyle="--", label="chance")],
                   loc="lower right", frameon=True, framealpha=0.9)
         return save_figure(fig, path)
+
+
+# ----------------------------------------------------------------------------- paper vs run
+
+
+def plot_paired_bars(
+    labels: Sequence[str],
+    series: Mapping[str, Sequence[float]],
+    path: str | Path,
+    xlabel: str,
+    title: str,
+    errors: Mapping[str, Sequence[float]] | None = None,
+) -> Path:
+    """Horizontal grouped bars, one group per label, one bar per series (e.g. paper vs simulation).
+
+    A NaN value draws no bar and prints "n/a" (a number the paper does not give).
+
+    Args:
+        labels: (n,) group labels, drawn top to bottom.
+        series: name -> (n,) values; two or three series read best.
+        path: PNG to write.
+        xlabel: label of the value axis.
+        title: figure title.
+        errors: optional name -> (n,) standard errors drawn as error bars.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ReportError: no labels or series, a series of the wrong length, or an unwritable file.
+    """
+    _nonempty("labels", list(labels))
+    if not series:
+        raise ReportError("series: nothing to plot (no series)")
+    n = len(labels)
+    values = {k: _array(f"series[{k!r}]", v, 1, (n,)) for k, v in series.items()}
+    errs = {k: _array(f"errors[{k!r}]", v, 1, (n,)) for k, v in (errors or {}).items()}
+    unknown = sorted(set(errs) - set(values))
+    if unknown:
+        raise ReportError(f"errors: no series named {unknown}; series: {list(values)}")
+    k = len(values)
+    height = 0.8 / k
+    ypos = np.arange(n)[::-1].astype(float)
+    colours = model_colours(list(values))
+    finite = np.concatenate([v[np.isfinite(v)] for v in values.values()] + [np.zeros(1)])
+    top = float(finite.max()) if finite.size else 1.0
+    with styled():
+        fig = new_figure((7.6, 0.32 * n * k + 1.9))
+        ax = fig.add_subplot()
+        for j, (name, v) in enumerate(values.items()):
+            y = ypos + (k - 1 - 2 * j) * height / 2
+            e = errs.get(name)
+            ax.barh(y, np.nan_to_num(v), height=height * 0.95, color=colours[j], label=name,
+                    xerr=None if e is None else np.nan_to_num(e), capsize=2, error_kw={"linewidth": 1})
+            reach = np.nan_to_num(v) + (0.0 if e is None else np.nan_to_num(e))
+            for yy, val, end in zip(y, v, reach):
+                ax.text(end + 0.01 * max(top, 1e-9), yy,
+                        f"{val:.3g}" if np.isfinite(val) else "n/a", va="center", fontsize=7)
+        ax.set_yticks(ypos, [str(s) for s in labels])
+        ax.set(xlim=(0.0, 1.25 * max(top, 1e-9)), xlabel=xlabel, title=wrap_title(title, fig.get_figwidth()))
+        ax.grid(axis="y", visible=False)
+        ax.legend(loc="best", frameon=True, framealpha=0.9)
+        return save_figure(fig, path)
