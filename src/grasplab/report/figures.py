@@ -639,3 +639,51 @@ def plot_paired_bars(
         ax.grid(axis="y", visible=False)
         ax.legend(loc="best", frameon=True, framealpha=0.9)
         return save_figure(fig, path)
+
+
+# ----------------------------------------------------------------------------- grasp improvement (Table 5, Fig. 8)
+
+
+def plot_before_after(pairs: Sequence[tuple[str | Path, str | Path]], path: str | Path,
+                      labels: Sequence[str] | None = None, title: str | None = None) -> Path:
+    """Rendered grasps before and after improvement side by side, one row per grasp (goins-2016 Fig. 8).
+
+    Args:
+        pairs: (before PNG, after PNG) per grasp, e.g. from ``grasplab.sim.render_grasp``.
+        path: PNG to write.
+        labels: one row label per pair (default "grasp 1", ...).
+        title: figure title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ReportError: no pairs, a label count that does not match, or an image that cannot be read.
+    """
+    from matplotlib.image import imread
+
+    _nonempty("pairs", pairs)
+    labels = list(labels) if labels is not None else [f"grasp {i + 1}" for i in range(len(pairs))]
+    if len(labels) != len(pairs):
+        raise ReportError(f"labels: {len(labels)} labels for {len(pairs)} pairs")
+    images = []
+    for before, after in pairs:
+        row = []
+        for p in (before, after):
+            try:
+                row.append(imread(str(p)))
+            except (OSError, ValueError, SyntaxError) as exc:
+                raise ReportError(f"cannot read image {str(p)!r}: {exc}") from exc
+        images.append(row)
+    with styled():
+        fig = new_figure((7.6, 2.9 * len(pairs) + 0.6))
+        axes = fig.subplots(len(pairs), 2, squeeze=False)
+        for i, (row, label) in enumerate(zip(images, labels)):
+            for j, (img, when) in enumerate(zip(row, ("before", "after"))):
+                ax = axes[i, j]
+                ax.imshow(img)
+                ax.set_axis_off()
+                ax.set_title(f"{label}: {when}", fontsize=9)
+        if title:
+            fig.suptitle(wrap_title(title, fig.get_figwidth()))
+        return save_figure(fig, path)
