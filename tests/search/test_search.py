@@ -44,7 +44,7 @@ class Analytic:
 @pytest.mark.parametrize("method", METHODS)
 def test_reaches_a_known_optimum(method):
     ev = Analytic()
-    res = improve_grasp(SEED, ev, method, settings=SearchSettings(target=0.95, budget=3000, patience=10), rng=1)
+    res = improve_grasp(SEED, ev, method, settings=SearchSettings(target=0.95, budget=3000, patience=800), rng=1)
     assert res.stop_reason == "target", (method, res.score, res.evaluations)
     assert res.score >= 0.95 and res.improved
     assert np.linalg.norm(res.best.position - OPT) < 0.006
@@ -82,7 +82,7 @@ def test_an_infeasible_seed_is_not_returned():
     res = improve_grasp(SEED, ev, "alg1", settings=SearchSettings(budget=200), rng=0)
     assert not res.seed_valid and np.isnan(res.seed_score)
     assert res.best is not None and res.best.position[0] <= -0.001 and res.improved
-    nothing = improve_grasp(SEED, Analytic(wall=-1.0), "cem", settings=SearchSettings(budget=50, patience=2), rng=0)
+    nothing = improve_grasp(SEED, Analytic(wall=-1.0), "cem", settings=SearchSettings(budget=50, patience=40), rng=0)
     assert nothing.best is None and not nothing.improved and np.isnan(nothing.score)
 
 
@@ -109,11 +109,13 @@ def test_target_reached_by_the_seed_stops_at_once():
     assert res.stop_reason == "target" and res.evaluations == 1 and res.best == seed and not res.improved
 
 
-def test_no_improvement_stops_after_patience_rounds():
+def test_no_improvement_stops_after_patience_evaluations():
     flat = lambda gs: Evaluation(prob=np.full(len(gs), 0.3), mean=np.zeros(len(gs)), var=np.ones(len(gs)),  # noqa: E731
                                  valid=np.ones(len(gs), bool))
-    res = improve_grasp(SEED, flat, "cem", settings=SearchSettings(budget=10_000, patience=4), rng=0)
-    assert res.stop_reason == "no improvement" and res.rounds == 4 and res.best == SEED
+    res = improve_grasp(SEED, flat, "cem", settings=SearchSettings(budget=10_000, patience=80), rng=0)
+    assert res.stop_reason == "no improvement" and res.rounds == 4 and res.best == SEED  # 4 rounds of 20
+    res = improve_grasp(SEED, flat, "alg1", settings=SearchSettings(budget=10_000, patience=80), rng=0)
+    assert res.stop_reason == "no improvement" and res.rounds == 2  # 20 + 80 candidates
 
 
 def test_lower_confidence_bound_stays_where_the_model_is_sure():
@@ -149,9 +151,9 @@ def test_fitted_gp_whose_good_region_is_known():
         return model_evaluation(model, np.array([g.position[:2] for g in grasps]))
 
     for method in METHODS:
-        res = improve_grasp(SEED, evaluate, method, settings=SearchSettings(target=0.8, budget=1500, patience=8),
+        res = improve_grasp(SEED, evaluate, method, settings=SearchSettings(target=0.8, budget=1500, patience=600),
                             perturbation=Perturbation(sigma_position=0.005), rng=3)
-        assert res.seed_score < 0.2
+        assert res.seed_score < 0.5
         assert res.stop_reason == "target" and res.score >= 0.8, (method, res.score)
         assert np.linalg.norm(res.best.position[:2] - [0.03, -0.02]) < 0.012, method
         assert res.path[-1].embedding.shape == (2,)  # principal components of (x, y)

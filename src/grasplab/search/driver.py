@@ -5,7 +5,8 @@ seed's offset space (:class:`~grasplab.search.space.Perturbation`), ``tell(z, va
 their objective values (-inf for discarded candidates). The driver owns everything the methods
 have in common, so they cannot differ in it: the budget (a round that would overrun it is cut
 to what is left), the best-so-far (valid candidates only: an infeasible or unscored candidate is
-never returned), the path and the three stopping rules of :class:`SearchSettings`.
+never returned), the path and the three stopping rules of :class:`SearchSettings` (patience is
+counted in candidate evaluations, so methods with small and large rounds wait equally long).
 """
 
 from __future__ import annotations
@@ -103,9 +104,9 @@ def run_search(strategy: Strategy, seed: Grasp, evaluate: Evaluator, perturbatio
             best, best_val = cands[i], float(vals[i])
             best_score, best_std = float(ev.prob[i]), float(ev.std[i])
             best_emb = ev.embedding[i] if ev.embedding is not None else None
-            stale = 0 if gain > settings.min_improvement else stale + 1
+            stale = 0 if gain > settings.min_improvement else stale + len(z)
         else:
-            stale += 1
+            stale += len(z)
         path.append(SearchStep(rnd, spent, len(z), int(ev.valid.sum()), best, best_score, best_std, best_val,
                                round_best, best_emb))
         if best is not None and best_score >= settings.target:

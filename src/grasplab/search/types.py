@@ -20,7 +20,7 @@ __all__ = ["Evaluation", "Evaluator", "Objective", "SearchSettings", "SearchStep
 
 STOP_REASONS = ("target", "no improvement", "budget")
 """Why a search stopped: the best grasp's P(good) reached the target; the best objective did not
-improve for ``patience`` rounds; the evaluation budget is spent."""
+improve over the last ``patience`` candidate evaluations; the evaluation budget is spent."""
 
 
 def _ro(a, dtype=float) -> np.ndarray:
@@ -124,15 +124,18 @@ class SearchSettings:
         target: stop once the best grasp's P(good) is at least this (goins-2016: 0.8).
         budget: most candidate evaluations, the seed's included (infeasible candidates count:
             they cost a feasibility check).
-        patience: stop after this many rounds in a row without the best objective rising by
-            more than ``min_improvement`` (Algorithm 1's "cannot be improved any further").
+        patience: stop once this many candidate evaluations in a row (whole rounds) have not
+            raised the best objective by more than ``min_improvement`` (Algorithm 1's "cannot
+            be improved any further"). Counted in evaluations, not rounds, so that Algorithm 1
+            (rounds of 80) and CMA-ES / CEM (rounds of 20) wait equally long; the default 240
+            is three rounds of Algorithm 1.
         min_improvement: the smallest rise of the best objective that counts.
         objective: what is maximised (P(good), or the LCB).
     """
 
     target: float = 0.8
     budget: int = 500
-    patience: int = 3
+    patience: int = 240
     min_improvement: float = 1e-3
     objective: Objective = field(default_factory=Objective)
 
