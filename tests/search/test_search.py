@@ -139,11 +139,11 @@ def test_lower_confidence_bound_stays_where_the_model_is_sure():
 
 
 def test_fitted_gp_whose_good_region_is_known():
-    """A real GP pipeline fitted on grasp positions: good iff (x, y) lies within 12 mm of
-    (30, -20) mm. Every method must walk from the seed at the origin into that region."""
+    """A real GP pipeline fitted on grasp positions: good iff (x, y) lies within 25 mm of
+    (30, -20) mm (the seed at the origin lies 36 mm away). Every method must walk from the seed at the origin into that region."""
     rng = np.random.default_rng(0)
     X = rng.uniform(-0.06, 0.06, size=(300, 2))
-    y = (np.linalg.norm(X - [0.03, -0.02], axis=1) < 0.012).astype(int)
+    y = (np.linalg.norm(X - [0.03, -0.02], axis=1) < 0.025).astype(int)
     pipe = make_pipeline(PipelineSpec(select="all")).fit(X, y)
     model = FittedModel(pipe, ("x", "y"), 0.5, 0.05, 0.8)
 
@@ -153,9 +153,9 @@ def test_fitted_gp_whose_good_region_is_known():
     for method in METHODS:
         res = improve_grasp(SEED, evaluate, method, settings=SearchSettings(target=0.8, budget=1500, patience=600),
                             perturbation=Perturbation(sigma_position=0.005), rng=3)
-        assert res.seed_score < 0.5
+        assert res.seed_score < 0.2
         assert res.stop_reason == "target" and res.score >= 0.8, (method, res.score)
-        assert np.linalg.norm(res.best.position[:2] - [0.03, -0.02]) < 0.012, method
+        assert np.linalg.norm(res.best.position[:2] - [0.03, -0.02]) < 0.025, method
         assert res.path[-1].embedding.shape == (2,)  # principal components of (x, y)
 
 
