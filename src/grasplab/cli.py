@@ -399,6 +399,45 @@ def sample(object_name, units, mass, density, up, hand, n, seed, out):
     out_console.print(f"wrote {len(grasps)} grasps of {obj.name} to {path}")
 
 
+@cli.command()
+@click.argument("model_path", metavar="MODEL", type=click.Path(exists=True, dir_okay=False))
+@click.argument("grasps_path", metavar="GRASPS", type=click.Path(exists=True, dir_okay=False))
+@object_options
+@click.option("--target", default=0.8, show_default=True, type=float, help="P(good) at which a search stops.")
+@click.option("--method", type=click.Choice(["alg1", "cmaes", "cem"]), default="alg1", show_default=True,
+              help="Algorithm 1 of goins-2016, CMA-ES, or the cross-entropy method (docs/search.md).")
+@click.option("--budget", default=500, show_default=True, type=int, help="Candidate evaluations per grasp.")
+@click.option("--objective", type=click.Choice(["mean", "lcb"]), default="mean", show_default=True,
+              help="Maximise P(good), or the lower confidence bound latent mean - k * latent std.")
+@click.option("--k", "lcb_k", default=1.0, show_default=True, type=float, help="k of the LCB objective.")
+@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--out", required=True, type=click.Path(file_okay=False),
+              help="Folder for improved.csv, paths.csv and report.html.")
+def improve(model_path, grasps_path, object_name, units, mass, density, up, hand, target, method, budget, objective,
+            lcb_k, seed, out):
+    """Move each grasp to a nearby one the model scores higher (goins-2016 Algorithm 1, or better searches)."""
+    from grasplab.experiments.improvement import run_improve
+    from grasplab.hands import read_grasps
+    from grasplab.learn.model_io import load_model
+    from grasplab.search import Objective
+
+    obj, hand_model = _object_and_hand(object_name, units, mass, density, up, hand)
+    model = load_model(model_path)
+    grasps = read_grasps(grasps_path)
+    with _progress() as bar:
+        results = run_improve(model, grasps, hand_model, obj, out, method=method, target=target, budget=budget,
+                              seed=seed, objective=Objective(objective, lcb_k), progress=lambda d, n: bar("grasps", d, n))
+    t = Table(title=f"{method}: P(good) before → after")
+    for col in ("grasp", "before", "after", "evaluations", "stopped"):
+        t.add_column(col)
+    for r in results:
+        t.add_row(r.seed.id, f"{r.seed_score:.3f}", f"{r.score:.3f}", str(r.evaluations), r.stop_reason)
+    out_console.print(t)
+    n_up = sum(r.improved for r in results)
+    out_console.print(f"{n_up} of {len(results)} grasps scored higher; wrote {Path(out) / 'improved.csv'}, "
+                      f"{Path(out) / 'paths.csv'}, {Path(out) / 'report.html'}")
+
+
 @cli.group()
 def reproduce():
     """End-to-end reproductions of the papers in simulation."""
