@@ -42,7 +42,7 @@ def test_matches_gpml_at_fixed_hyperparameters(inference, likelihood):
     # The gradient GPML reports agrees too (EP-logistic excepted: GPML's own gradient is
     # ~2e-4 off finite differences there, see the fixture README).
     if (inference, likelihood) != ("ep", "logit"):
-        _, grad = gp._nlml_and_grad(X, gp.length_scale_, gp.signal_std_, gp.mean_)
+        _, grad = gp._nlml_and_grad(X, gp.length_scale_, gp.signal_std_, gp.mean_)[:2]
         np.testing.assert_allclose(grad[:-1], ref["dnlZ_cov"], atol=1e-6)
 
 
@@ -80,7 +80,7 @@ def _fd_check(est, X, target, theta, fit_args=(), rtol=1e-5, atol=1e-6):
     d = X.shape[1]
 
     def nlml(t):
-        post, grad = est._nlml_and_grad(X, np.exp(t[:d]), float(np.exp(t[d])), float(t[d + 1]))
+        post, grad = est._nlml_and_grad(X, np.exp(t[:d]), float(np.exp(t[d])), float(t[d + 1]))[:2]
         return post.nlml, grad
 
     _, grad = nlml(theta)

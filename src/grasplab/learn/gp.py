@@ -23,6 +23,7 @@ from threadpoolctl import threadpool_limits
 from grasplab.errors import LearnError
 from grasplab.learn.gp_inference import (
     Posterior,
+    Workspace,
     ep,
     ep_gradient,
     laplace,
@@ -81,31 +82,39 @@ class _GPBase:
         return ell, sf, mean
 
     # The inference-specific part: subclasses give the targets each inference needs.
-    def _infer(self, K, mean_vec, warm, tight) -> Posterior:
+    def _infer(self, K, mean_vec, warm, tight, ws, f_start) -> Posterior:
         # Inside the optimiser a looser inner tolerance is enough (the outer fit stops at
         # gtol anyway); the final posterior is always converged tightly.
         lik = LIKELIHOODS[self.likelihood]
         if self.inference == "laplace":
-            return laplace(K, mean_vec, self._k, self._m, lik, warm=warm, tol=1e-12 if tight else 1e-7,
-                           step_tol=1e-10 if tight else np.inf)
-        return ep(K, mean_vec, self._y_pm, lik, warm=warm, tol=1e-10 if tight else 1e-5)
+            return laplace(K, mean_vec, self._k, self._m, lik, warm=warm, tol=1e-14 if tight else 1e-10,
+                           step_tol=1e-10 if tight else np.inf, ws=ws, f_start=f_start)
+        return ep(K, mean_vec, self._y_pm, lik, warm=warm, tol=1e-10 if tight else 1e-5, ws=ws)
 
-    def _gradient(self, post, K, U, mean_vec):
+    def _gradient(self, post, K, U, mean_vec, ws):
+        """(d nlml / d log ℓ, d / d log σ_f, d / d mean, d f̂ / dθ or None)."""
         if self.inference == "laplace":
-            return laplace_gradient(post, K, U, mean_vec, self._k, self._m, LIKELIHOODS[self.likelihood])
-        return ep_gradient(post, K, U)
+            return laplace_gradient(post, K, U, mean_vec, self._k, self._m, LIKELIHOODS[self.likelihood], ws)
+        return (*ep_gradient(post, K, U, ws), None)
 
-    def _nlml_and_grad(self, X, ell, sf, mean, warm=None, tight=True):
-        """nlml at (ℓ, σ_f, mean) and its gradient in (log ℓ, log σ_f, mean)."""
+    def _nlml_and_grad(self, X, ell, sf, mean, warm=None, tight=True, ws=None, f_start=None):
+        """nlml at (ℓ, σ_f, mean), its gradient in (log ℓ, log σ_f, mean), and the latent mode's
+        first-order movement with those (Laplace; None for EP), as (post, grad, mode, dmode).
+
+        With a ``Workspace`` the returned posterior lives in its buffers (optimiser use only).
+        """
         ell_full = np.broadcast_to(ell, (X.shape[1],))
         U = scaled_inputs(X, ell_full)
-        K = se_kernel(U, U, sf * sf)
+        K = se_kernel(U, U, sf * sf, out=None if ws is None else ws.K)
         mean_vec = np.full(X.shape[0], mean)
-        post = self._infer(K, mean_vec, warm, tight)
-        g_ell, g_sf, g_mean = self._gradient(post, K, U, mean_vec)
+        post = self._infer(K, mean_vec, warm, tight, ws, f_start)
+        g_ell, g_sf, g_mean, dmode = self._gradient(post, K, U, mean_vec, ws)
         if ell.size == 1:
             g_ell = np.array([g_ell.sum()])
-        return post, np.concatenate([g_ell, [g_sf, g_mean]])
+            if dmode is not None:
+                dmode = np.column_stack([dmode[:, :-2].sum(1), dmode[:, -2:]])
+        mode = None if dmode is None else K @ post.alpha + mean_vec
+        return post, np.concatenate([g_ell, [g_sf, g_mean]]), mode, dmode
 
     def _fit_hyperparameters(self, X):
         n_features = X.shape[1]
@@ -118,7 +127,7 @@ class _GPBase:
         self._n_evaluations = 0
         self.n_iter_ = 0
         if not self.optimize:
-            post, _ = self._nlml_and_grad(X, ell0, sf0, mean0)
+            post = self._nlml_and_grad(X, ell0, sf0, mean0)[0]
             return ell0, sf0, mean0, post
         if self.length_scale is None:
             # Start from length-scales of the data's spread times √d, so that a typical pair
@@ -129,6 +138,7 @@ class _GPBase:
             ell0 = spread * np.sqrt(n_features) if ell0.size == n_features else np.array([np.sqrt(n_features) * spread.mean()])
 
         cache = {"warm": None}
+        ws = Workspace(X.shape[0])
 
         def unpack(theta):
             ell = np.exp(theta[:n_ell])
@@ -139,11 +149,18 @@ class _GPBase:
         def objective(theta):
             ell, sf, mean = unpack(theta)
             self._n_evaluations += 1
+            f_start = None
+            if cache.get("mode") is not None:
+                # The previous mode moved to first order in θ: Newton then needs one step.
+                step = theta - cache["theta"]
+                dmode = cache["dmode"] if fit_mean else cache["dmode"][:, :-1]
+                f_start = cache["mode"] + dmode @ step
             try:
-                post, grad = self._nlml_and_grad(X, ell, sf, mean, cache["warm"], tight=False)
+                post, grad, mode, dmode = self._nlml_and_grad(X, ell, sf, mean, cache["warm"], tight=False,
+                                                              ws=ws, f_start=f_start)
             except LearnError:
                 return np.inf, np.zeros_like(theta)
-            cache["warm"] = post.warm
+            cache.update(warm=post.warm, theta=theta.copy(), mode=mode, dmode=dmode)
             return post.nlml, grad if fit_mean else grad[:-1]
 
         starts = [np.concatenate([np.log(ell0), [np.log(sf0)], [mean0] if fit_mean else []])]
@@ -157,6 +174,7 @@ class _GPBase:
         bounds = [LOG_BOUNDS] * (n_ell + 1) + ([MEAN_BOUNDS] if fit_mean else [])
         best = None
         for start in starts:
+            cache.clear()
             cache["warm"] = None
             res = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=bounds,
                            options={"maxiter": int(self.max_iter), "gtol": 1e-5, "ftol": float(self.tol)})
@@ -166,7 +184,7 @@ class _GPBase:
         if best is None:
             raise LearnError("GP hyperparameter fit failed from every start (non-finite marginal likelihood)")
         ell, sf, mean = unpack(best.x)
-        post, _ = self._nlml_and_grad(X, ell, sf, mean, cache["warm"])
+        post = self._nlml_and_grad(X, ell, sf, mean, cache["warm"])[0]
         return ell, sf, mean, post
 
     def _store(self, X, ell, sf, mean, post):

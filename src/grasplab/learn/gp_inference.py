@@ -19,8 +19,8 @@ to a tight tolerance, so the result equals GPML's converged EP.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve, cholesky, solve_triangular
-from scipy.linalg.lapack import dpotri
+from scipy.linalg import cho_solve, solve_triangular
+from scipy.linalg.lapack import dpotrf, dpotri
 
 from grasplab.errors import LearnError
 
@@ -30,7 +30,7 @@ def scaled_inputs(X: np.ndarray, length_scale: np.ndarray) -> np.ndarray:
     return X / length_scale[None, :]
 
 
-def se_kernel(U: np.ndarray, V: np.ndarray, signal_var: float) -> np.ndarray:
+def se_kernel(U: np.ndarray, V: np.ndarray, signal_var: float, out: np.ndarray | None = None) -> np.ndarray:
     """Squared-exponential kernel on length-scaled inputs.
 
     k(u, v) = σ_f² exp(−½ ‖u − v‖²), with u = x / ℓ (ARD when ℓ differs per feature).
@@ -39,16 +39,24 @@ def se_kernel(U: np.ndarray, V: np.ndarray, signal_var: float) -> np.ndarray:
         U: (n, d) scaled inputs.
         V: (m, d) scaled inputs.
         signal_var: σ_f².
+        out: optional (n, m) C-ordered buffer to compute into (no temporaries of that size:
+            fresh large arrays cost page faults that dominate at n ≈ 500).
 
     Returns:
-        (n, m) kernel matrix.
+        (n, m) kernel matrix (``out`` when given).
     """
-    sq = (U * U).sum(1)[:, None] + (V * V).sum(1)[None, :] - 2.0 * (U @ V.T)
-    np.maximum(sq, 0.0, out=sq)
-    return signal_var * np.exp(-0.5 * sq)
+    K = np.matmul(U, V.T, out=out)
+    K *= -2.0
+    K += (U * U).sum(1)[:, None]
+    K += (V * V).sum(1)[None, :]
+    np.maximum(K, 0.0, out=K)
+    K *= -0.5
+    np.exp(K, out=K)
+    K *= signal_var
+    return K
 
 
-def kernel_traces(M: np.ndarray, K: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, float]:
+def kernel_traces(M: np.ndarray, K: np.ndarray, U: np.ndarray, overwrite: bool = False) -> tuple[np.ndarray, float]:
     """Σ_ij M_ij ∂K_ij/∂θ for θ = log ℓ_d (each d) and θ = log σ_f.
 
     ∂K/∂log ℓ_d = K ∘ (u_d,i − u_d,j)² and ∂K/∂log σ_f = 2K. With P = M ∘ K symmetric,
@@ -58,13 +66,26 @@ def kernel_traces(M: np.ndarray, K: np.ndarray, U: np.ndarray) -> tuple[np.ndarr
         M: (n, n) symmetric weight matrix.
         K: (n, n) kernel matrix.
         U: (n, d) scaled inputs.
+        overwrite: compute P = M ∘ K in M's memory (M is destroyed).
 
     Returns:
         ((d,) traces for the log length-scales, trace for log σ_f).
     """
-    P = M * K
+    P = np.multiply(M, K, out=M if overwrite else None)
     row = P.sum(1)
     per_dim = 2.0 * ((U * U).T @ row) - 2.0 * (U * (P @ U)).sum(0)
+    return per_dim, 2.0 * row.sum()
+
+
+def kernel_traces_outer(a: np.ndarray, K: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, float]:
+    """``kernel_traces(np.outer(a, a), K, U)`` without forming the (n, n) outer product.
+
+    With P = (a aᵀ) ∘ K: (P1)_i = a_i (Ka)_i and (P u)_i = a_i (K (a ∘ u))_i, so one
+    (n, n) × (n, d + 1) product gives every trace.
+    """
+    KA = K @ np.column_stack([a, a[:, None] * U])
+    row = a * KA[:, 0]
+    per_dim = 2.0 * ((U * U).T @ row) - 2.0 * (U * (a[:, None] * KA[:, 1:])).sum(0)
     return per_dim, 2.0 * row.sum()
 
 
@@ -119,30 +140,72 @@ class Posterior:
         return mu, np.maximum(kss - (v * v).sum(0), 0.0)
 
 
-def _chol(sqrt_w: np.ndarray, K: np.ndarray) -> np.ndarray:
-    B = sqrt_w[:, None] * K * sqrt_w[None, :]
-    B[np.diag_indices_from(B)] += 1.0
-    try:
-        return cholesky(B, lower=True, check_finite=False)
-    except np.linalg.LinAlgError as exc:  # only with non-finite kernels or huge σ_f
-        raise LearnError(f"GP inference failed: I + W^½KW^½ is not positive definite ({exc})") from exc
+class Workspace:
+    """Reusable (n, n) buffers for repeated inference on one training set.
+
+    At a few hundred rows, allocating a fresh (n, n) array costs about as much as a Cholesky
+    factorisation (the memory comes back from the OS page by page), so the optimiser loop
+    computes its kernel, factor and inverse into these buffers instead. A ``Posterior`` made
+    with a workspace refers to its ``L`` buffer: it is valid until the workspace is used again.
+    """
+
+    def __init__(self, n: int):
+        self.n = n
+        self.K = np.empty((n, n))
+        self.L = np.empty((n, n), order="F")
+        self.Z = np.empty((n, n), order="F")
+        self.T = np.empty((n, n))
+        self.lower = np.asfortranarray(np.tril(np.ones((n, n))))
 
 
-def _b_inverse(chol: np.ndarray) -> np.ndarray:
-    """B⁻¹ (n, n) from the Cholesky factor of B, by LAPACK potri (n³/3 flops)."""
-    inv, info = dpotri(chol, lower=1)
+def _factor(sqrt_w: np.ndarray, K: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Lower Cholesky factor of B = I + W^½ K W^½, computed in ``out`` (Fortran order).
+
+    Without ``out`` the factor's upper triangle is zero; with it, the upper triangle holds
+    leftovers (every consumer reads the lower triangle only).
+    """
+    n = K.shape[0]
+    clean = out is None
+    B = np.empty((n, n), order="F") if out is None else out
+    # K is symmetric, so K.T (a free Fortran-ordered view) has the same entries.
+    np.multiply(K.T, sqrt_w[:, None], out=B)
+    np.multiply(B, sqrt_w[None, :], out=B)
+    B.T.reshape(-1)[:: n + 1] += 1.0
+    L, info = dpotrf(B, lower=1, clean=int(clean), overwrite_a=1)
+    if info != 0:  # only with non-finite kernels or huge σ_f
+        raise LearnError(f"GP inference failed: I + W^½KW^½ is not positive definite (LAPACK potrf info {info})")
+    return L
+
+
+def _b_inverse(chol: np.ndarray, ws: Workspace | None = None, symmetric: bool = True) -> np.ndarray:
+    """B⁻¹ (n, n) from the lower Cholesky factor of B, by LAPACK potri (n³/3 flops).
+
+    Args:
+        chol: (n, n) lower factor (its upper triangle is ignored).
+        ws: workspace to compute in (the result then lives in ``ws.Z``, or ``ws.T`` when
+            symmetric); fresh arrays without.
+        symmetric: mirror the lower triangle into the upper one; without, only the lower
+            triangle (and so the diagonal) of the result is meaningful.
+    """
+    n = chol.shape[0]
+    buf = np.empty((n, n), order="F") if ws is None else ws.Z
+    # potri reads and writes the lower triangle only: zero the upper one so that adding the
+    # transpose below mirrors the result.
+    np.multiply(chol, ws.lower if ws is not None else np.tri(n), out=buf)
+    inv, info = dpotri(buf, lower=1, overwrite_c=1)
     if info != 0:
         raise LearnError(f"GP inference failed: cannot invert I + W^½KW^½ (LAPACK potri info {info})")
-    # potri fills the lower triangle; the upper one is still the factor's zeros, so adding the
-    # transpose mirrors it (and doubles the diagonal).
-    inv += inv.T
-    inv[np.diag_indices_from(inv)] *= 0.5
-    return inv
+    if not symmetric:
+        return inv
+    full = np.add(inv, inv.T, out=None if ws is None else ws.T)
+    full.reshape(-1)[:: n + 1] *= 0.5
+    return full
 
 
-def _z_matrix(b_inv: np.ndarray, sqrt_w: np.ndarray) -> np.ndarray:
-    """Z = W^½ B⁻¹ W^½ (n, n), so that (K + W⁻¹)⁻¹ = Z."""
-    return sqrt_w[:, None] * b_inv * sqrt_w[None, :]
+def _z_matrix(b_inv: np.ndarray, sqrt_w: np.ndarray, overwrite: bool = False) -> np.ndarray:
+    """Z = W^½ B⁻¹ W^½ (n, n), so that (K + W⁻¹)⁻¹ = Z (in ``b_inv``'s memory if ``overwrite``)."""
+    Z = np.multiply(b_inv, sqrt_w[:, None], out=b_inv if overwrite else None)
+    return np.multiply(Z, sqrt_w[None, :], out=Z)
 
 
 #: Below this site precision the shortcut diag Σ = (1 − diag B⁻¹) / w loses digits to
@@ -158,7 +221,7 @@ def _posterior_diag(K: np.ndarray, L: np.ndarray, sqrt_w: np.ndarray, b_inv: np.
     """
     w = sqrt_w * sqrt_w
     if b_inv is not None and np.all(w > _MIN_W):
-        return (1.0 - np.diag(b_inv)) / w
+        return (1.0 - np.diagonal(b_inv)) / w
     V = solve_triangular(L, sqrt_w[:, None] * K, lower=True, check_finite=False)
     return np.diag(K) - (V * V).sum(0)
 
@@ -171,7 +234,8 @@ def _laplace_psi(a, f, mean, k, m, lik):
     return 0.5 * a @ (f - mean) - lp.sum()
 
 
-def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=200) -> Posterior:
+def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=200, ws=None,
+            f_start=None) -> Posterior:
     """Laplace approximation: Newton's method for the posterior mode (GPML Algorithm 3.1).
 
     Args:
@@ -180,9 +244,13 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
         k: (n,) successes; m: (n,) trials (binary labels: m = 1, k ∈ {0, 1}).
         lik: a likelihood from ``grasplab.learn.likelihoods``.
         warm: alpha from an earlier call, used if it starts closer than alpha = 0.
-        tol: stop when Ψ decreases by less than this (absolute) ...
-        step_tol: ... and no entry of alpha moves by more than this.
+        tol: stop when the Newton step would decrease Ψ by less than this (half the squared
+            Newton decrement; absolute) ...
+        step_tol: ... and would move no entry of alpha by more than this.
         max_iter: Newton steps at most.
+        ws: a ``Workspace`` to factorise in (the posterior's factor then lives there).
+        f_start: (n,) a guess of the latent mode (e.g. the previous mode moved to first order
+            by ``laplace_gradient``'s sensitivities); its Newton step is a third start.
 
     Returns:
         The ``Posterior`` at the mode, ``warm`` = alpha.
@@ -195,73 +263,94 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
         psi_w = _laplace_psi(warm, f_w, mean, k, m, lik)
         if psi_w < psi:
             a, f, psi = warm.copy(), f_w, psi_w
-    it = 0
-    for it in range(1, max_iter + 1):
-        _, d1, d2, _ = lik.log_lik(f, k, m)
+    out = None if ws is None else ws.L
+    if f_start is not None:
+        # A Newton step needs only f, not alpha: from a good guess of the mode it lands
+        # within rounding of it, and the loop below then stops at its first check.
+        _, d1, d2, _ = lik.log_lik(f_start, k, m)
         w = np.maximum(-d2, 0.0)
         sw = np.sqrt(w)
-        L = _chol(sw, K)
+        L = _factor(sw, K, out)
+        b = w * (f_start - mean) + d1
+        a_n = b - sw * cho_solve((L, True), sw * (K @ b), check_finite=False)
+        f_n = K @ a_n + mean
+        psi_n = _laplace_psi(a_n, f_n, mean, k, m, lik)
+        if psi_n < psi:
+            a, f, psi = a_n, f_n, psi_n
+    it = 0
+    for it in range(1, max_iter + 1):
+        lp, d1, d2, _ = lik.log_lik(f, k, m)
+        w = np.maximum(-d2, 0.0)
+        sw = np.sqrt(w)
+        L = _factor(sw, K, out)
         b = w * (f - mean) + d1
-        a_new = b - sw * cho_solve((L, True), sw * (K @ b), check_finite=False)
-        da = a_new - a
+        da = b - sw * cho_solve((L, True), sw * (K @ b), check_finite=False) - a
+        Kda = K @ da
+        # The gradient of Ψ in f is a − ∇log p and the Newton step in f is K da, so the step
+        # would gain ½ (∇log p − a)ᵀ K da. Stopping on that before stepping leaves the factor
+        # at the returned f: no refactorisation after the loop.
+        if 0.5 * abs((d1 - a) @ Kda) < tol and np.max(np.abs(da)) < step_tol:
+            break
         # Newton on a log-concave objective: the full step almost always decreases Ψ;
         # halve it when it does not.
         step = 1.0
         for _ in range(30):
             a_try = a + step * da
-            f_try = K @ a_try + mean
+            f_try = f + step * Kda
             psi_try = _laplace_psi(a_try, f_try, mean, k, m, lik)
             if psi_try <= psi:
                 break
             step *= 0.5
         else:
-            break
-        done = psi - psi_try < tol and np.max(np.abs(a_try - a)) < step_tol
+            break  # no decrease along the Newton direction: f is the mode to rounding
         a, f, psi = a_try, f_try, psi_try
-        if done:
-            break
-    lp, d1, d2, _ = lik.log_lik(f, k, m)
-    sw = np.sqrt(np.maximum(-d2, 0.0))
-    L = _chol(sw, K)
-    nlml = 0.5 * a @ (f - mean) - lp.sum() + np.log(np.diag(L)).sum()
+    else:  # out of iterations: factorise at the last f
+        lp, d1, d2, _ = lik.log_lik(f, k, m)
+        sw = np.sqrt(np.maximum(-d2, 0.0))
+        L = _factor(sw, K, out)
+    nlml = 0.5 * a @ (f - mean) - lp.sum() + np.log(np.diagonal(L)).sum()
     return Posterior(alpha=a, sqrt_w=sw, chol=L, nlml=float(nlml), warm=a, iterations=it)
 
 
-def laplace_gradient(post: Posterior, K, U, mean, k, m, lik) -> tuple[np.ndarray, float, float]:
+def laplace_gradient(post: Posterior, K, U, mean, k, m, lik, ws=None) -> tuple[np.ndarray, float, float]:
     """Gradient of the Laplace ``nlml`` (GPML Algorithm 5.1, with a constant mean).
 
     The mode moves with the hyperparameters; the implicit term goes through the third
-    derivative of the log likelihood.
+    derivative of the log likelihood. That movement, d f̂ / dθ = (I + KW)⁻¹ (∂K/∂θ) ∇log p
+    (and (I + KW)⁻¹ 1 for the mean), comes out on the way and is returned too: the optimiser
+    uses it to predict the mode at its next hyperparameters.
 
     Returns:
-        ((d,) d nlml / d log ℓ, d nlml / d log σ_f, d nlml / d mean).
+        ((d,) d nlml / d log ℓ, d nlml / d log σ_f, d nlml / d mean,
+        (n, d + 2) d f̂ / d(log ℓ_1..d, log σ_f, mean)).
     """
     a, sw, L = post.alpha, post.sqrt_w, post.chol
     f = K @ a + mean
     _, d1, _, d3 = lik.log_lik(f, k, m)
-    b_inv = _b_inverse(L)
-    Z = _z_matrix(b_inv, sw)
+    b_inv = _b_inverse(L, ws)
     sigma_diag = _posterior_diag(K, L, sw, b_inv)
+    Z = _z_matrix(b_inv, sw, overwrite=True)
     s2 = 0.5 * sigma_diag * d3  # d log q / d f̂ through W(f̂)
-    tr_ell, tr_sf = kernel_traces(np.outer(a, a) - Z, K, U)
     b_ell, b_sf = kernel_matvecs(K, U, d1)
-    s3_ell = b_ell - K @ (Z @ b_ell)
-    s3_sf = b_sf - K @ (Z @ b_sf)
-    g_ell = 0.5 * tr_ell + s2 @ s3_ell
-    g_sf = 0.5 * tr_sf + s2 @ s3_sf
-    ones = np.ones_like(a)
-    g_mean = a.sum() + s2 @ (ones - K @ (Z @ ones))
-    return -g_ell, -float(g_sf), -float(g_mean)
+    V = np.column_stack([b_ell, b_sf, np.ones_like(a)])
+    s3 = V - K @ (Z @ V)  # (I − K Z) applied to each ∂K/∂θ ∇log p, and to the mean's 1
+    tr_aa_ell, tr_aa_sf = kernel_traces_outer(a, K, U)
+    tr_z_ell, tr_z_sf = kernel_traces(Z, K, U, overwrite=True)
+    g = s2 @ s3
+    g_ell = 0.5 * (tr_aa_ell - tr_z_ell) + g[:-2]
+    g_sf = 0.5 * (tr_aa_sf - tr_z_sf) + g[-2]
+    g_mean = a.sum() + g[-1]
+    return -g_ell, -float(g_sf), -float(g_mean), s3
 
 
 # ----------------------------------------------------------------------------- EP
 
 
-def _ep_state(K, mean, y, lik, tau, nu):
+def _ep_state(K, mean, y, lik, tau, nu, ws=None):
     """Posterior, cavities and nlml for site precisions tau and f-space site means nu."""
     sw = np.sqrt(tau)
-    L = _chol(sw, K)
-    b_inv = _b_inverse(L) if np.all(tau > _MIN_W) else None
+    L = _factor(sw, K, None if ws is None else ws.L)
+    b_inv = _b_inverse(L, ws, symmetric=False) if np.all(tau > _MIN_W) else None
     sigma_diag = _posterior_diag(K, L, sw, b_inv)
     nu_g = nu - tau * mean  # sites on g = f − m, whose prior mean is zero
     Knu = K @ nu_g
@@ -283,7 +372,7 @@ def _ep_state(K, mean, y, lik, tau, nu):
     return sw, L, nu_g, tau_c, mu_c, dlz, d2lz, float(nlml)
 
 
-def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500) -> Posterior:
+def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500, ws=None) -> Posterior:
     """Expectation propagation with parallel site updates (GPML Algorithm 3.5 fixed point).
 
     Args:
@@ -294,6 +383,7 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500) -> Posterior:
         warm: (tau, nu) sites from an earlier call, used if their nlml beats zero sites.
         tol: stop when no site parameter changes by more than this.
         max_sweeps: sweeps at most.
+        ws: a ``Workspace`` to factorise in (the posterior's factor then lives there).
 
     Returns:
         The ``Posterior``; ``warm`` = (tau, nu).
@@ -302,11 +392,11 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500) -> Posterior:
     state = None
     if warm is not None and warm[0].shape == (n,):
         tau, nu = warm[0].copy(), warm[1].copy()
-        state = _ep_state(K, mean, y, lik, tau, nu)
+        state = _ep_state(K, mean, y, lik, tau, nu, ws)
     if state is None:  # no warm start, or it is invalid at these hyperparameters
         tau = np.zeros(n)
         nu = np.zeros(n)
-        state = _ep_state(K, mean, y, lik, tau, nu)
+        state = _ep_state(K, mean, y, lik, tau, nu, ws)
     damping = 1.0
     sweep = 0
     for sweep in range(1, max_sweeps + 1):
@@ -322,7 +412,7 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500) -> Posterior:
         while True:
             tau_try = tau + damping * (tau_new - tau)
             nu_try = nu + damping * (nu_new - nu)
-            state_try = _ep_state(K, mean, y, lik, tau_try, nu_try)
+            state_try = _ep_state(K, mean, y, lik, tau_try, nu_try, ws)
             if state_try is not None:
                 break
             # A parallel step can overshoot into negative cavity precision: damp it.
@@ -337,13 +427,14 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500) -> Posterior:
     return Posterior(alpha=alpha, sqrt_w=sw, chol=L, nlml=nlml, warm=(tau, nu), iterations=sweep)
 
 
-def ep_gradient(post: Posterior, K, U) -> tuple[np.ndarray, float, float]:
+def ep_gradient(post: Posterior, K, U, ws=None) -> tuple[np.ndarray, float, float]:
     """Gradient of the EP ``nlml`` at the fixed point (GPML Algorithm 5.2, constant mean).
 
     Returns:
         ((d,) d nlml / d log ℓ, d nlml / d log σ_f, d nlml / d mean).
     """
-    Z = _z_matrix(_b_inverse(post.chol), post.sqrt_w)
+    Z = _z_matrix(_b_inverse(post.chol, ws), post.sqrt_w, overwrite=True)
     b = post.alpha
-    tr_ell, tr_sf = kernel_traces(np.outer(b, b) - Z, K, U)
-    return -0.5 * tr_ell, -0.5 * float(tr_sf), -float(b.sum())
+    tr_bb_ell, tr_bb_sf = kernel_traces_outer(b, K, U)
+    tr_z_ell, tr_z_sf = kernel_traces(Z, K, U, overwrite=True)
+    return -0.5 * (tr_bb_ell - tr_z_ell), -0.5 * float(tr_bb_sf - tr_z_sf), -float(b.sum())
