@@ -1,0 +1,520 @@
+"""GP-guided grasp improvement on real grasps: the scorer, the Table 5 study, ``grasplab improve``.
+
+:class:`GraspScorer` is the evaluator the searches of :mod:`grasplab.search` call: for a list of
+candidate grasps of one object it
+
+1. discards every candidate whose open preshape is not clear of the object and the table by
+   the sampler's ``min_clearance_m`` (0.5 mm, :data:`~grasplab.experiments.sampling.SAMPLER_SETTINGS`;
+   the same :meth:`AutoGrasper.clearance` test :func:`sample_grasps` applies, so improved
+   grasps obey the rule the seed grasps were drawn under);
+2. closes the rest kinematically and computes the twelve metrics
+   (:func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics`, one prebuilt
+   :class:`AutoGrasper` per object, reused for every round);
+3. discards candidates without usable metrics (no contact, ...) and scores the others with
+   the fitted pipeline in one call (:func:`grasplab.search.model_evaluation`).
+
+:func:`improvement_study` is the Table 5 analog (docs/search.md, "The Table 5 protocol");
+:func:`run_improve` is the ``grasplab improve`` command.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from grasplab.data import model_inputs
+from grasplab.errors import ReportError, SearchError, SimError
+from grasplab.experiments.grasp_metrics import REASON, compute_grasp_metrics
+from grasplab.experiments.sampling import SAMPLER_SETTINGS
+from grasplab.geometry import ObjectModel
+from grasplab.hands import Grasp, Hand, write_grasps
+from grasplab.learn.model_io import FittedModel
+from grasplab.search import (
+    METHODS,
+    Evaluation,
+    Objective,
+    Perturbation,
+    SearchResult,
+    SearchSettings,
+    improve_grasp,
+    model_evaluation,
+)
+from grasplab.sim import read_results, render_grasp, simulate
+from grasplab.sim.autograsp import AutoGrasper
+
+__all__ = [
+    "GraspScorer", "path_table", "pc_map", "improvement_study", "select_seeds", "run_improve", "success_rates",
+]
+
+Progress = Callable[[str, int, int], None]
+_POSE_COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz", "spread")
+
+
+class GraspScorer:
+    """Scores candidate grasps of one object with a fitted model (an ``Evaluator``).
+
+    Args:
+        model: the fitted pipeline; its ``feature_names`` are read from the metrics table
+            (``grasplab.data.model_inputs``: metric columns, and ``object=<name>`` indicators).
+        hand: the hand.
+        obj: the object every candidate holds.
+        min_clearance: [m] smallest preshape clearance of a feasible candidate.
+        grasper: a prebuilt :class:`AutoGrasper` for (hand, obj), else one is built (once).
+
+    Attributes:
+        calls: evaluator calls so far. evaluated: candidates scored so far.
+    """
+
+    def __init__(self, model: FittedModel, hand: Hand, obj: ObjectModel, *,
+                 min_clearance: float = SAMPLER_SETTINGS["min_clearance_m"], grasper: AutoGrasper | None = None):
+        self.model, self.hand, self.obj = model, hand, obj
+        self.min_clearance = float(min_clearance)
+        self.grasper = grasper if grasper is not None else AutoGrasper(hand, obj)
+        self.calls = self.evaluated = 0
+
+    def __call__(self, grasps: Sequence[Grasp]) -> Evaluation:
+        """Score ``grasps`` (n of them): one clearance pass, one closing pass, one model call."""
+        gl = list(grasps)
+        n = len(gl)
+        self.calls += 1
+        self.evaluated += n
+        if n == 0:
+            return Evaluation(prob=[], mean=[], var=[], valid=np.zeros(0, bool))
+        clear = self.grasper.clearance(gl)
+        why = [""] * n
+        for i in np.flatnonzero(clear < self.min_clearance):
+            why[i] = (f"infeasible: preshape clearance {1000 * clear[i]:.2f} mm < "
+                      f"{1000 * self.min_clearance:g} mm")
+        X = np.full((n, len(self.model.feature_names)), np.nan)
+        todo = [i for i in range(n) if not why[i]]
+        if todo:
+            table = compute_grasp_metrics([gl[i] for i in todo], self.hand, self.obj, grasper=self.grasper)
+            table["object"] = self.obj.name
+            reasons = table[REASON].fillna("").astype(str).to_numpy()
+            present = [c for c in self.model.feature_names if c in table.columns]
+            finite = np.isfinite(table[present].to_numpy(dtype=float)).all(axis=1)
+            ok = (reasons == "") & finite
+            for k, i in enumerate(todo):
+                if not ok[k]:
+                    why[i] = reasons[k] or "missing metric values"
+            if ok.any():
+                rows = table[ok].reset_index(drop=True)
+                X[np.asarray(todo)[ok]] = model_inputs(rows, self.model.feature_names, f"candidates of {self.obj.name}")
+        return model_evaluation(self.model, X, why)
+
+
+# ----------------------------------------------------------------------------- records and maps
+
+
+def path_table(results: Sequence[SearchResult]) -> pd.DataFrame:
+    """One row per round of every search: the path CSV of ``grasplab improve``.
+
+    Columns: seed_id, method, round, evaluations, n_candidates, n_valid, score, latent_std,
+    objective, round_best, and the best-so-far grasp (x, y, z [m], qw, qx, qy, qz, spread [rad]).
+    """
+    rows = []
+    for r in results:
+        for s in r.path:
+            g = s.best
+            row = {"seed_id": r.seed.id, "method": r.method, "round": s.round, "evaluations": s.evaluations,
+                   "n_candidates": s.n_candidates, "n_valid": s.n_valid, "score": s.score, "latent_std": s.std,
+                   "objective": s.objective, "round_best": s.round_best}
+            for c in _POSE_COLUMNS:
+                row[c] = g.to_row()[c] if g is not None else np.nan
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def pc_map(model: FittedModel, result: SearchResult, n: int = 60) -> dict | None:
+    """The Fig. 4 map of one search: the GP over PC1–PC2, other components at the best grasp's.
+
+    Args:
+        model: the fitted pipeline the search used.
+        result: the search (its path must carry embeddings).
+        n: grid points per axis.
+
+    Returns:
+        A dict of ``plot_pc_surface`` arguments (points (m, 2) and labels y (m,) of the
+        training grasps, grid_x (n,), grid_y (n,), prob (n, n), std (n, n) latent std,
+        path_xy (k, 2)), or None when the model's inner space has fewer than 2 dimensions or
+        the search found nothing valid.
+    """
+    emb = [s.embedding for s in result.path if s.embedding is not None]
+    if not emb or emb[0].shape[0] < 2:
+        return None
+    gp = model.pipeline.named_steps["gp"]
+    xy = np.array(emb)
+    keep = np.r_[True, np.any(np.diff(xy, axis=0) != 0, axis=1)]  # drop rounds where the best stayed
+    xy = xy[keep]
+    train = np.asarray(gp.X_train_)
+    labels = (np.asarray(gp._y_pm) > 0).astype(float)  # the GP keeps its training labels as ±1 only
+    both = np.vstack([train[:, :2], xy[:, :2]])
+    lo, hi = both.min(0), both.max(0)
+    pad = 0.08 * np.maximum(hi - lo, 1e-9)
+    gx = np.linspace(lo[0] - pad[0], hi[0] + pad[0], n)
+    gy = np.linspace(lo[1] - pad[1], hi[1] + pad[1], n)
+    mx, my = np.meshgrid(gx, gy)
+    grid = np.repeat(xy[-1][None, :], n * n, axis=0)
+    grid[:, 0], grid[:, 1] = mx.ravel(), my.ravel()
+    prob = gp.predict_proba(grid)[:, 1].reshape(n, n)
+    std = np.sqrt(np.maximum(gp.predict_latent(grid)[1], 0.0)).reshape(n, n)
+    return {"points": train[:, :2], "y": labels, "grid_x": gx, "grid_y": gy, "prob": prob, "std": std,
+            "path_xy": xy[:, :2]}
+
+
+def _fig4(model: FittedModel, result: SearchResult, path: Path, target: float) -> Path | None:
+    from grasplab.report import figures
+
+    m = pc_map(model, result)
+    if m is None:
+        return None
+    title = (f"{result.method}: grasp {result.seed.id} from P(good) {result.seed_score:.2f} to {result.score:.2f} "
+             f"in {result.evaluations} evaluations (other components held at the final grasp's)")
+    return figures.plot_pc_surface(m["points"], m["y"], m["grid_x"], m["grid_y"], m["prob"], m["std"], path,
+                                   good_threshold=target if 0 < target < 1 else None, path_xy=m["path_xy"],
+                                   title=title)
+
+
+def _render_pair(hand: Hand, obj: ObjectModel, before: Grasp, after: Grasp, folder: Path) -> tuple | str:
+    """(before.png, after.png), or the reason rendering was skipped."""
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        a = render_grasp(hand, obj, before, folder / f"{before.id}-before.png", width=480, height=360)
+        b = render_grasp(hand, obj, after, folder / f"{before.id}-after.png", width=480, height=360)
+    except SimError as exc:
+        return str(exc)
+    return a, b
+
+
+# ----------------------------------------------------------------------------- the Table 5 study
+
+
+def select_seeds(scores: pd.DataFrame, n: int, target: float, rng: np.random.Generator) -> pd.DataFrame:
+    """Pick ``n`` low-scoring seed grasps, spread over the objects.
+
+    Args:
+        scores: one row per candidate seed with columns grasp_id, object, score (P(good), NaN
+            where the grasp could not be scored).
+        n: how many seeds.
+        target: only grasps scored below this qualify (goins-2016: 0.8).
+        rng: the draw within each object.
+
+    Returns:
+        The chosen rows (at most ``n``; fewer when fewer qualify): objects take turns in name
+        order, each giving a random qualifying grasp of its own, so no object dominates.
+    """
+    ok = scores[np.isfinite(scores["score"]) & (scores["score"] < target)]
+    pools = {o: list(rng.permutation(g.index.to_numpy())) for o, g in sorted(ok.groupby("object"), key=lambda t: t[0])}
+    chosen = []
+    while len(chosen) < n and any(pools.values()):
+        for o in list(pools):
+            if pools[o] and len(chosen) < n:
+                chosen.append(pools[o].pop(0))
+    return scores.loc[chosen].reset_index(drop=True)
+
+
+def success_rates(results_dir: Path, ids: Sequence[str]) -> np.ndarray:
+    """(n,) success rate of each grasp over its executed trials (infeasible or failed-to-run
+    trials count as failures: a grasp that cannot be executed does not hold)."""
+    df = read_results(results_dir)
+    out = np.zeros(len(ids))
+    for k, gid in enumerate(ids):
+        sub = df[df["grasp_id"].astype(str) == str(gid)]
+        out[k] = float((sub["outcome"] == "success").mean()) if len(sub) else np.nan
+    return out
+
+
+def _ci95(x: np.ndarray) -> list[float]:
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) < 2:
+        return [float("nan"), float("nan")]
+    h = stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+    return [float(max(0.0, x.mean() - h)), float(min(1.0, x.mean() + h))]
+
+
+def _entry(before_s, after_s, before_r, after_r, objects, results) -> dict:
+    def block(mask):
+        return {"n": int(mask.sum()), "score_before": float(np.mean(before_s[mask])),
+                "score_after": float(np.mean(after_s[mask])), "success_before": float(np.mean(before_r[mask])),
+                "success_after": float(np.mean(after_r[mask])), "improved": int((after_r[mask] > before_r[mask]).sum())}
+
+    allm = np.ones(len(before_s), bool)
+    e = block(allm)
+    e["success_before_ci95"] = _ci95(before_r)
+    e["success_after_ci95"] = _ci95(after_r)
+    e["score_improved"] = int(sum(r.improved for r in results))
+    e["reached_target"] = int(sum(r.stop_reason == "target" for r in results))
+    e["mean_evaluations"] = float(np.mean([r.evaluations for r in results]))
+    e["per_object"] = {o: block(np.asarray(objects) == o) for o in sorted(set(objects))}
+    return e
+
+
+def improvement_study(
+    model: FittedModel,
+    grasps: Sequence[Grasp],
+    objects: Mapping[str, ObjectModel],
+    hand: Hand,
+    out_dir: str | Path,
+    *,
+    methods: Sequence[str] = METHODS,
+    n_seeds: int = 32,
+    target: float = 0.8,
+    budget: int = 500,
+    trials: int = 10,
+    seed: int = 0,
+    workers: int = 2,
+    objective: Objective = Objective(),
+    perturbation: Perturbation | None = None,
+    render: bool = True,
+    progress: Progress | None = None,
+) -> dict:
+    """The Table 5 analog: improve low-scoring grasps with each method, shake-test before and after.
+
+    Scores every grasp in ``grasps``, picks ``n_seeds`` of those below ``target``
+    (:func:`select_seeds`), runs every method from every seed under the same budget, and runs
+    ``trials`` Goins shake trials of each seed and of each method's final grasp
+    (``grasplab.sim.simulate``, resumable per folder). Writes into ``out_dir``: seeds.csv,
+    improved-<method>.csv, paths.csv, sim/<original|method>/<object>/, fig4-<method>.png (the
+    first seed's path), fig8/ (rendered before/after of the first seed, if GL works),
+    improvement.json (settings, per-seed rows, the returned dict) and report.html.
+
+    Args:
+        model: the fitted pipeline (``grasplab fit``'s model.json, via ``load_model``).
+        grasps: candidate seed grasps (any objects in ``objects``).
+        objects: object name -> model.
+        hand: the hand.
+        out_dir: folder of the study (created).
+        methods: search methods, each run on the same seeds with the same budget.
+        n_seeds: seed grasps (paper: 32).
+        target: P(good) target of the searches, and the bound under which seeds are chosen.
+        budget: candidate evaluations per search (the seed's included).
+        trials: shake trials per grasp, before and after (paper: 10).
+        seed: seed of the seed choice, of every search (the same per seed grasp for every
+            method) and of the trials.
+        workers: processes for the trials.
+        objective: the searches' objective (P(good), or the LCB).
+        perturbation: search step sizes (default ``Perturbation.for_hand(hand)``).
+        render: render Fig. 8 (skipped with a notice where no GL is available).
+        progress: ``progress(stage, done, total)``.
+
+    Returns:
+        ``{method: entry}`` for summary.json's ``improvement``; each entry has ``n``,
+        ``score_before``, ``score_after`` (mean P(good)), ``success_before``,
+        ``success_after`` (mean shake success rate), ``success_before_ci95``,
+        ``success_after_ci95`` (Student-t 95 % intervals over the seeds), ``improved``
+        (seeds whose success rate rose), ``score_improved`` (seeds whose P(good) rose),
+        ``reached_target``, ``mean_evaluations`` and ``per_object`` (n, scores, success rates,
+        improved per object).
+
+    Raises:
+        SearchError: an unknown method, a grasp of an object not in ``objects``, or no seed
+            below the target.
+    """
+    t_start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for m in methods:
+        if m not in METHODS:
+            raise SearchError(f"unknown search method {m!r}; valid: {', '.join(METHODS)}")
+    missing = sorted({g.object for g in grasps} - set(objects))
+    if missing:
+        raise SearchError(f"improvement_study: grasps of objects {missing} but no model of them; "
+                          f"objects given: {sorted(objects)}")
+    pert = perturbation if perturbation is not None else Perturbation.for_hand(hand)
+    settings = SearchSettings(target=target, budget=budget, objective=objective)
+    names = sorted({g.object for g in grasps})
+    scorers = {o: GraspScorer(model, hand, objects[o]) for o in names}
+    by_id = {g.id: g for g in grasps}
+    rows = []
+    for i, o in enumerate(names):
+        gl = [g for g in grasps if g.object == o]
+        ev = scorers[o](gl)
+        rows += [{"grasp_id": g.id, "object": o, "score": ev.prob[k]} for k, g in enumerate(gl)]
+        if progress is not None:
+            progress("improvement: score seeds", i + 1, len(names))
+    chosen = select_seeds(pd.DataFrame(rows), n_seeds, target, np.random.default_rng([seed, 6]))
+    if chosen.empty:
+        raise SearchError(f"improvement_study: no grasp scores below the target {target} (of {len(rows)} scored)")
+    seeds = [by_id[g] for g in chosen["grasp_id"]]
+    write_grasps(seeds, out / "seeds.csv")
+    results: dict[str, list[SearchResult]] = {m: [] for m in methods}
+    total = len(seeds) * len(methods)
+    for mi, m in enumerate(methods):
+        for k, s in enumerate(seeds):
+            results[m].append(improve_grasp(s, scorers[s.object], m, settings=settings, perturbation=pert,
+                                            rng=np.random.default_rng([seed, k])))
+            if progress is not None:
+                progress("improvement: search", mi * len(seeds) + k + 1, total)
+    path_table([r for m in methods for r in results[m]]).to_csv(out / "paths.csv", index=False, float_format="%.10g")
+    improved = {m: [replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results[m]]
+                for m in methods}
+    for m in methods:
+        write_grasps(improved[m], out / f"improved-{m}.csv")
+
+    def shake(label: str, gl: list[Grasp]) -> np.ndarray:
+        rate = np.full(len(gl), np.nan)
+        for o in names:
+            idx = [i for i, g in enumerate(gl) if g.object == o]
+            if not idx:
+                continue
+            folder = out / "sim" / label / o
+            simulate([gl[i] for i in idx], hand, objects[o], folder, protocol="goins", trials=trials, seed=seed,
+                     workers=workers, resume=True)
+            rate[idx] = success_rates(folder, [gl[i].id for i in idx])
+        if progress is not None:
+            progress("improvement: shake trials", 1, 1)
+        return np.nan_to_num(rate, nan=0.0)
+
+    before_r = shake("original", seeds)
+    before_s = np.array([r.seed_score for r in results[methods[0]]]) if methods else np.array([])
+    summary, per_seed = {}, []
+    for m in methods:
+        after_r = shake(m, improved[m])
+        after_s = np.array([r.score if r.best is not None else r.seed_score for r in results[m]])
+        summary[m] = _entry(before_s, after_s, before_r, after_r, [s.object for s in seeds], results[m])
+        for k, r in enumerate(results[m]):
+            per_seed.append({"method": m, "grasp_id": r.seed.id, "object": r.seed.object,
+                             "score_before": float(before_s[k]), "score_after": float(after_s[k]),
+                             "success_before": float(before_r[k]), "success_after": float(after_r[k]),
+                             "evaluations": r.evaluations, "stop_reason": r.stop_reason})
+    figs = {}
+    for m in methods:
+        if results[m]:
+            figs[m] = _fig4(model, results[m][0], out / f"fig4-{m}.png", target)
+    notice = ""
+    pair = None
+    if render and seeds and methods:
+        r0 = results[methods[0]][0]
+        got = _render_pair(hand, objects[r0.seed.object], r0.seed, improved[methods[0]][0], out / "fig8")
+        if isinstance(got, str):
+            notice = f"Fig. 8 skipped: {got}"
+        else:
+            pair = got
+    doc = {"settings": {"methods": list(methods), "n_seeds": n_seeds, "n_chosen": len(seeds), "target": target,
+                        "budget": budget, "trials": trials, "seed": seed, "objective": objective.kind,
+                        "lcb_k": objective.k, "perturbation": {"sigma_position_m": pert.sigma_position,
+                                                                "sigma_orientation_rad": pert.sigma_orientation,
+                                                                "sigma_spread_rad": pert.sigma_spread},
+                        "patience": settings.patience},
+           "improvement": summary, "per_seed": per_seed, "notices": [notice] if notice else [],
+           "seconds": round(time.perf_counter() - t_start, 3)}
+    (out / "improvement.json").write_text(json.dumps(doc, indent=1, default=float))
+    _study_report(doc, figs, pair, out / "report.html")
+    return summary
+
+
+def _study_report(doc: dict, figs: dict, pair, path: Path) -> Path:
+    from grasplab.report import HtmlReport, figures
+
+    s = doc["settings"]
+    rep = HtmlReport("GP-guided grasp improvement (goins-2016 Table 5)",
+                     f"{s['n_chosen']} seed grasps below P(good) {s['target']}, budget {s['budget']} candidate "
+                     f"evaluations per search, {s['trials']} shake trials before and after")
+    rows = []
+    for m, e in doc["improvement"].items():
+        rows.append({"method": m, "n": e["n"], "GP score before": e["score_before"], "GP score after": e["score_after"],
+                     "success before": e["success_before"],
+                     "95 % CI before": "{:.2f}–{:.2f}".format(*e["success_before_ci95"]),
+                     "success after": e["success_after"],
+                     "95 % CI after": "{:.2f}–{:.2f}".format(*e["success_after_ci95"]),
+                     "improved (success)": e["improved"], "improved (score)": e["score_improved"],
+                     "reached target": e["reached_target"], "mean evaluations": e["mean_evaluations"]})
+    rep.add_heading("Table 5 analog")
+    rep.add_paragraph("Paper (32 grasps, Algorithm 1): GP score 0.39 → 0.68, success rate 0.61 → 0.83, "
+                      "one grasp in three improved.")
+    rep.add_table(rows, caption="Mean over the seed grasps; success rates from shake trials", float_format="{:.3f}")
+    per = [{"method": m, "object": o, **v} for m, e in doc["improvement"].items() for o, v in e["per_object"].items()]
+    rep.add_table(per, caption="Per object", float_format="{:.3f}")
+    for m, p in figs.items():
+        if p is not None:
+            rep.add_figure(p, f"Fig. 4 analog ({m}): GP P(good) over PC1–PC2 with its uncertainty as a white veil; "
+                              "the search path of the first seed (square: seed, diamond: final grasp).")
+    if pair is not None:
+        try:
+            fig8 = figures.plot_before_after([pair], path.parent / "fig8.png", labels=["seed → improved"])
+            rep.add_figure(fig8, "Fig. 8 analog: the first seed grasp before (left) and after (right) the search.")
+        except ReportError as exc:
+            rep.add_note(f"Fig. 8 skipped: {exc}", kind="warn")
+    for n in doc["notices"]:
+        rep.add_note(n, kind="warn")
+    rep.add_key_values({k: str(v) for k, v in s.items()}, caption="Settings")
+    return rep.write(path)
+
+
+# ----------------------------------------------------------------------------- grasplab improve
+
+
+def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: ObjectModel, out_dir: str | Path, *,
+                method: str = "alg1", target: float = 0.8, budget: int = 500, seed: int = 0,
+                objective: Objective = Objective(), perturbation: Perturbation | None = None,
+                max_figures: int = 4, progress: Callable[[int, int], None] | None = None) -> list[SearchResult]:
+    """``grasplab improve``: search from every grasp, write improved.csv, paths.csv, report.html.
+
+    Args:
+        model: the fitted pipeline.
+        grasps: the grasps to improve (all of ``obj``).
+        hand, obj: the hand and the object.
+        out_dir: output folder (created).
+        method: "alg1", "cmaes" or "cem".
+        target: P(good) at which a search stops.
+        budget: candidate evaluations per grasp.
+        seed: seed of the searches (grasp k uses ``default_rng([seed, k])``).
+        objective: P(good) or the LCB.
+        perturbation: step sizes (default ``Perturbation.for_hand(hand)``).
+        max_figures: Fig. 4 maps drawn (the first grasps).
+        progress: ``progress(done, total)`` after each grasp.
+
+    Returns:
+        One :class:`SearchResult` per grasp, in order. improved.csv holds each grasp's best
+        (its own id; the grasp itself where nothing scored higher), paths.csv every round.
+
+    Raises:
+        SearchError: no grasps, an unknown method, or grasps of another object.
+    """
+    gl = list(grasps)
+    if not gl:
+        raise SearchError("grasplab improve: the grasp table is empty")
+    wrong = sorted({g.object for g in gl} - {obj.name})
+    if wrong:
+        raise SearchError(f"grasplab improve: grasps name objects {wrong} but the object is {obj.name!r}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    pert = perturbation if perturbation is not None else Perturbation.for_hand(hand)
+    settings = SearchSettings(target=target, budget=budget, objective=objective)
+    scorer = GraspScorer(model, hand, obj)
+    results = []
+    for k, g in enumerate(gl):
+        results.append(improve_grasp(g, scorer, method, settings=settings, perturbation=pert,
+                                     rng=np.random.default_rng([seed, k])))
+        if progress is not None:
+            progress(k + 1, len(gl))
+    write_grasps([replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results],
+                 out / "improved.csv")
+    path_table(results).to_csv(out / "paths.csv", index=False, float_format="%.10g")
+    _improve_report(model, results, out, target, max_figures)
+    return results
+
+
+def _improve_report(model, results, out: Path, target: float, max_figures: int) -> Path:
+    from grasplab.report import HtmlReport
+
+    r0 = results[0]
+    rep = HtmlReport(f"grasplab improve: {len(results)} grasps of {r0.seed.object}",
+                     f"method {r0.method}, target P(good) {target}")
+    rows = [{"grasp": r.seed.id, "P(good) before": r.seed_score, "P(good) after": r.score,
+             "latent std after": r.std, "evaluations": r.evaluations, "rounds": r.rounds, "stopped": r.stop_reason,
+             "discarded": r.n_invalid} for r in results]
+    rep.add_table(rows, caption="Each grasp before and after the search", float_format="{:.3f}")
+    for r in results[:max_figures]:
+        p = _fig4(model, r, out / f"fig4-{r.seed.id}.png", target)
+        if p is not None:
+            rep.add_figure(p, f"Grasp {r.seed.id}: GP P(good) over PC1–PC2 (white veil: uncertainty) and the path.")
+    return rep.write(out / "report.html")

@@ -1,0 +1,129 @@
+"""GP-guided improvement of real grasps: the scorer, searches on it, the study, the CLI."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grasplab.cli import main
+from grasplab.experiments.grasp_metrics import compute_grasp_metrics
+from grasplab.experiments.improvement import GraspScorer, improvement_study, pc_map, run_improve, select_seeds
+from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
+from grasplab.geometry import builtin_object
+from grasplab.geometry.transforms import quat_from_axis_angle
+from grasplab.hands import Grasp, barrett_hand, read_grasps, write_grasps
+from grasplab.learn.model_io import FittedModel, save_model
+from grasplab.learn.pipeline import PipelineSpec, make_pipeline
+from grasplab.metrics import METRIC_NAMES
+from grasplab.search import SearchSettings, improve_grasp
+
+SIDE = quat_from_axis_angle([0, 1, 0], np.pi / 2)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    """40 sampled soda-can grasps; a real pipeline fitted on their metrics with 'good' meaning
+    an enclosed volume above the median, so the model's best region is known: large
+    ``volume_enclosed``."""
+    hand, obj = barrett_hand(), builtin_object("soda_can")
+    grasps = sample_grasps(obj, hand, 40, seed=1)
+    table = compute_grasp_metrics(grasps, hand, obj)
+    ok = table[table.metrics_reason == ""]
+    y = (ok.volume_enclosed > ok.volume_enclosed.median()).astype(int).to_numpy()
+    pipe = make_pipeline(PipelineSpec()).fit(ok[list(METRIC_NAMES)].to_numpy(), y)
+    model = FittedModel(pipe, tuple(METRIC_NAMES), 0.5, 0.05, 0.8, "test: volume_enclosed > median", len(y))
+    scorer = GraspScorer(model, hand, obj)
+    ev = scorer(grasps)
+    return {"hand": hand, "obj": obj, "grasps": grasps, "model": model, "scorer": scorer, "prob": ev.prob,
+            "table": table}
+
+
+def _low(setup, k=0):
+    order = np.argsort(setup["prob"])
+    return setup["grasps"][int(order[k])]
+
+
+def test_scorer_discards_infeasible_and_contactless_grasps(setup):
+    s = setup["scorer"]
+    calls = s.calls
+    inside = Grasp("inside", "soda_can", [0.0, 0.0, 0.06], SIDE)
+    far = Grasp("far", "soda_can", [-0.3, 0.0, 0.06], SIDE)
+    ev = s([inside, far, *setup["grasps"][:3]])
+    assert s.calls == calls + 1
+    assert list(ev.valid) == [False, False, True, True, True]
+    assert ev.reason[0].startswith("infeasible: preshape clearance") and ev.reason[1] == "no contacts"
+    assert np.isnan(ev.prob[:2]).all() and np.isfinite(ev.prob[2:]).all()
+    assert ev.embedding.shape[0] == 5 and np.isfinite(ev.embedding[2:]).all()
+    np.testing.assert_allclose(ev.prob[2:], setup["prob"][:3])  # batch-independent scores
+
+
+def test_search_on_real_grasps_moves_toward_the_known_good_region(setup):
+    # the third-lowest seed (P = 0.06); from the two lowest, precision grasps 5-10 cm off the
+    # can, 400 evaluations raise P(good) to 0.27 and 0.81 without always enclosing more
+    seed = _low(setup, 2)
+    res = improve_grasp(seed, setup["scorer"], "alg1", settings=SearchSettings(budget=400), rng=0)
+    assert res.seed_score < 0.2 and res.stop_reason == "target" and res.score >= 0.8 and res.evaluations <= 400
+    # the model's good region is a large enclosed volume: the best grasp encloses more
+    t = compute_grasp_metrics([seed, res.best], setup["hand"], setup["obj"])
+    assert (t.metrics_reason == "").all()
+    assert t.volume_enclosed.iloc[1] > t.volume_enclosed.iloc[0]
+    # what is returned is feasible by the sampler's rule
+    assert setup["scorer"].grasper.clearance([res.best])[0] >= SAMPLER_SETTINGS["min_clearance_m"]
+    m = pc_map(setup["model"], res, n=12)
+    assert m["prob"].shape == (12, 12) and m["path_xy"].shape[1] == 2 and (m["std"] >= 0).all()
+
+
+def test_same_seed_same_path_on_real_grasps(setup):
+    seed = _low(setup, 1)
+    a, b = (improve_grasp(seed, setup["scorer"], "cmaes", settings=SearchSettings(budget=81), rng=4) for _ in range(2))
+    assert [s.best for s in a.path] == [s.best for s in b.path] and a.score == b.score
+
+
+def test_select_seeds_takes_turns_between_objects():
+    df = pd.DataFrame({"grasp_id": [f"g{i}" for i in range(7)], "object": list("aaaaabb"),
+                       "score": [0.1, 0.2, 0.9, np.nan, 0.3, 0.5, 0.7]})
+    got = select_seeds(df, 4, 0.8, np.random.default_rng(0))
+    assert sorted(got.object) == ["a", "a", "b", "b"] and (got.score < 0.8).all()
+    assert len(select_seeds(df, 10, 0.8, np.random.default_rng(0))) == 5  # all that qualify
+
+
+def test_run_improve_and_the_cli_write_their_files(setup, tmp_path):
+    gl = [_low(setup, 0), _low(setup, 1)]
+    res = run_improve(setup["model"], gl, setup["hand"], setup["obj"], tmp_path / "api", method="cem", budget=60,
+                      max_figures=1)
+    back = read_grasps(tmp_path / "api" / "improved.csv")
+    assert [g.id for g in back] == [g.id for g in gl]
+    np.testing.assert_allclose(back[0].position, res[0].best.position)
+    paths = pd.read_csv(tmp_path / "api" / "paths.csv")
+    assert len(paths) == sum(len(r.path) for r in res) and {"score", "latent_std", "x", "qw"} <= set(paths.columns)
+    assert (tmp_path / "api" / "report.html").stat().st_size > 1000
+
+    save_model(setup["model"], tmp_path / "model.json")
+    write_grasps(gl[:1], tmp_path / "g.csv")
+    rc = main(["improve", str(tmp_path / "model.json"), str(tmp_path / "g.csv"), "--object", "soda_can",
+               "--method", "alg1", "--budget", "41", "--out", str(tmp_path / "cli")])
+    assert rc == 0
+    assert len(read_grasps(tmp_path / "cli" / "improved.csv")) == 1
+    assert pd.read_csv(tmp_path / "cli" / "paths.csv").evaluations.max() <= 41
+    assert main(["improve", str(tmp_path / "model.json"), str(tmp_path / "g.csv"), "--object", "soda_can",
+                 "--budget", "0", "--out", str(tmp_path / "bad")]) == 1
+
+
+def test_tiny_table5_study(setup, tmp_path):
+    objects = {"soda_can": setup["obj"]}
+    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path, methods=("alg1", "cem"),
+                            n_seeds=2, budget=41, trials=2, workers=1, render=False)
+    assert set(out) == {"alg1", "cem"}
+    for e in out.values():
+        assert e["n"] == 2 and 0 <= e["improved"] <= 2
+        assert e["score_before"] < 0.8 and e["score_after"] >= e["score_before"]
+        for k in ("success_before", "success_after"):
+            assert 0.0 <= e[k] <= 1.0
+        assert len(e["success_before_ci95"]) == 2 and set(e["per_object"]) == {"soda_can"}
+    assert out["alg1"]["score_before"] == out["cem"]["score_before"]  # the same seeds
+    assert out["alg1"]["success_before"] == out["cem"]["success_before"]
+    doc = json.loads((tmp_path / "improvement.json").read_text())
+    assert doc["improvement"] == json.loads(json.dumps(out)) and len(doc["per_seed"]) == 4
+    assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
+    assert len(read_grasps(tmp_path / "seeds.csv")) == 2
