@@ -7,9 +7,10 @@ candidate grasps of one object it
    the sampler's ``min_clearance_m`` (0.5 mm, :data:`~grasplab.experiments.sampling.SAMPLER_SETTINGS`;
    the same :meth:`AutoGrasper.clearance` test :func:`sample_grasps` applies, so improved
    grasps obey the rule the seed grasps were drawn under);
-2. closes the rest kinematically and computes the twelve metrics
-   (:func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics`, one prebuilt
-   :class:`AutoGrasper` per object, reused for every round);
+2. closes the rest kinematically in one ``close_many`` call and computes the twelve metrics of
+   each exactly as :func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics` does (its
+   per-grasp step ``_metrics_of``), with the AutoGrasper, the object geometry and the surface
+   sample built once per object and reused for every round;
 3. discards candidates without usable metrics (no contact, ...) and scores the others with
    the fitted pipeline in one call (:func:`grasplab.search.model_evaluation`).
 
@@ -30,12 +31,13 @@ import pandas as pd
 from scipy import stats
 
 from grasplab.data import model_inputs
-from grasplab.errors import ReportError, SearchError, SimError
-from grasplab.experiments.grasp_metrics import REASON, compute_grasp_metrics
+from grasplab.errors import GraspLabError, ReportError, SearchError, SimError
+from grasplab.experiments.grasp_metrics import ObjectSurface, _metrics_of, object_geometry
 from grasplab.experiments.sampling import SAMPLER_SETTINGS
 from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand, write_grasps
 from grasplab.learn.model_io import FittedModel
+from grasplab.metrics import METRIC_NAMES, MetricsConfig
 from grasplab.search import (
     METHODS,
     Evaluation,
@@ -67,17 +69,37 @@ class GraspScorer:
         obj: the object every candidate holds.
         min_clearance: [m] smallest preshape clearance of a feasible candidate.
         grasper: a prebuilt :class:`AutoGrasper` for (hand, obj), else one is built (once).
+        config, merge_radius: metric parameters, as for ``compute_grasp_metrics`` (same defaults).
 
     Attributes:
         calls: evaluator calls so far. evaluated: candidates scored so far.
     """
 
     def __init__(self, model: FittedModel, hand: Hand, obj: ObjectModel, *,
-                 min_clearance: float = SAMPLER_SETTINGS["min_clearance_m"], grasper: AutoGrasper | None = None):
+                 min_clearance: float = SAMPLER_SETTINGS["min_clearance_m"], grasper: AutoGrasper | None = None,
+                 config: MetricsConfig = MetricsConfig(), merge_radius: float = 0.002):
         self.model, self.hand, self.obj = model, hand, obj
         self.min_clearance = float(min_clearance)
         self.grasper = grasper if grasper is not None else AutoGrasper(hand, obj)
+        self.config, self.merge_radius = config, float(merge_radius)
+        # built once per object, not once per round (the surface sample of a large object
+        # costs ~0.1 s, a fifth of a round)
+        self._geometry, _ = object_geometry(obj)
+        self._surface = ObjectSurface(obj)
         self.calls = self.evaluated = 0
+
+    def _close(self, grasps: list[Grasp]) -> list:
+        """Autograsp results (or the exception of a grasp that could not be closed)."""
+        try:
+            return self.grasper.close_many(grasps, samples=True)
+        except GraspLabError:
+            out = []
+            for g in grasps:  # isolate the grasp that failed
+                try:
+                    out.append(self.grasper.close_grasp(g, samples=True))
+                except GraspLabError as exc:
+                    out.append(exc)
+            return out
 
     def __call__(self, grasps: Sequence[Grasp]) -> Evaluation:
         """Score ``grasps`` (n of them): one clearance pass, one closing pass, one model call."""
@@ -95,18 +117,23 @@ class GraspScorer:
         X = np.full((n, len(self.model.feature_names)), np.nan)
         todo = [i for i in range(n) if not why[i]]
         if todo:
-            table = compute_grasp_metrics([gl[i] for i in todo], self.hand, self.obj, grasper=self.grasper)
-            table["object"] = self.obj.name
-            reasons = table[REASON].fillna("").astype(str).to_numpy()
-            present = [c for c in self.model.feature_names if c in table.columns]
-            finite = np.isfinite(table[present].to_numpy(dtype=float)).all(axis=1)
-            ok = (reasons == "") & finite
-            for k, i in enumerate(todo):
-                if not ok[k]:
-                    why[i] = reasons[k] or "missing metric values"
-            if ok.any():
-                rows = table[ok].reset_index(drop=True)
-                X[np.asarray(todo)[ok]] = model_inputs(rows, self.model.feature_names, f"candidates of {self.obj.name}")
+            rows = []
+            for i, res in zip(todo, self._close([gl[i] for i in todo])):
+                if isinstance(res, Exception):
+                    why[i] = f"error: {type(res).__name__}: {res}"
+                    continue
+                try:
+                    m = _metrics_of(res, self.hand, self._geometry, self._surface, self.config, self.merge_radius)
+                except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the round (as in compute_grasp_metrics)
+                    why[i] = f"error: {type(exc).__name__}: {exc}"
+                    continue
+                if m.reason or not np.isfinite(m.values).all():
+                    why[i] = m.reason or "missing metric values"
+                    continue
+                rows.append((i, {"object": self.obj.name, **dict(zip(METRIC_NAMES, m.values))}))
+            if rows:
+                frame = pd.DataFrame([r for _, r in rows])
+                X[[i for i, _ in rows]] = model_inputs(frame, self.model.feature_names, f"candidates of {self.obj.name}")
         return model_evaluation(self.model, X, why)
 
 

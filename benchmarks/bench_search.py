@@ -1,0 +1,102 @@
+"""One round of Algorithm 1 (80 candidates): feasibility + closing + metrics + one GP prediction call.
+
+Run: .venv/bin/python benchmarks/bench_search.py [--objects a,b,...] [--rounds R]
+
+Per object: 4 parent grasps from ``sample_grasps`` (seed 0), 20 children each drawn as in
+Algorithm 1 (offsets N(0, I) in the default ``Perturbation`` of the BarrettHand); the round is
+scored by :class:`grasplab.experiments.improvement.GraspScorer` exactly as a search scores it
+(one prebuilt AutoGrasper per object, reused). The model is the default pipeline (z-score →
+t-test selection → PCA → Laplace GP) fitted on grasplab's synthetic 522-row table, so the
+prediction cost is that of a paper-sized GP (522 training rows); its scores are not the point.
+Each round is timed whole, then its three parts are timed again separately. The machine's load
+is printed with every figure (the 2 cores are shared).
+"""
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from grasplab.data import make_synthetic_experience
+from grasplab.experiments.grasp_metrics import _metrics_of
+from grasplab.experiments.improvement import GraspScorer
+from grasplab.experiments.sampling import sample_grasps
+from grasplab.geometry import builtin_object
+from grasplab.hands import barrett_hand
+from grasplab.learn.model_io import FittedModel
+from grasplab.learn.pipeline import make_pipeline
+from grasplab.metrics import METRIC_NAMES
+from grasplab.search import Perturbation, model_evaluation
+
+
+def load() -> str:
+    return "load %.2f/%.2f/%.2f" % os.getloadavg()
+
+
+def paper_sized_model() -> FittedModel:
+    df = make_synthetic_experience(seed=0)
+    X = df[list(METRIC_NAMES)].to_numpy(dtype=float)
+    y = (df["successes"] / df["trials"] >= 0.8).astype(int).to_numpy()
+    return FittedModel(make_pipeline().fit(X, y), tuple(METRIC_NAMES), 0.5, 0.05, 0.8, "synthetic", len(y))
+
+
+def round_of_80(parents, pert: Perturbation, rng: np.random.Generator):
+    out = []
+    for p in parents:
+        out += pert.decode(p, rng.standard_normal((20, pert.dim)), ids=[f"{p.id}~{k}" for k in range(20)])
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--objects", default="soda_can,water_bottle,cracker_box,pitcher")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    hand = barrett_hand()
+    t0 = time.perf_counter()
+    model = paper_sized_model()
+    print(f"model: {model.n_train} training rows, fitted in {time.perf_counter() - t0:.2f} s; {load()}")
+    pert = Perturbation.for_hand(hand)
+    totals, parts_all = [], []
+    for name in a.objects.split(","):
+        obj = builtin_object(name)
+        scorer = GraspScorer(model, hand, obj)
+        parents = sample_grasps(obj, hand, 4, seed=a.seed, grasper=scorer.grasper)
+        rng = np.random.default_rng(a.seed)
+        scorer(round_of_80(parents, pert, rng))  # warm-up (first-call allocations)
+        for _ in range(a.rounds):
+            cands = round_of_80(parents, pert, rng)
+            t = time.perf_counter()
+            ev = scorer(cands)
+            total = time.perf_counter() - t
+            # the same round, part by part
+            t = time.perf_counter()
+            clear = scorer.grasper.clearance(cands)
+            t_clear = time.perf_counter() - t
+            keep = [g for g, c in zip(cands, clear) if c >= scorer.min_clearance]
+            t = time.perf_counter()
+            closed = scorer.grasper.close_many(keep, samples=True)
+            t_close = time.perf_counter() - t
+            t = time.perf_counter()
+            vals = [_metrics_of(r, hand, scorer._geometry, scorer._surface, scorer.config, scorer.merge_radius)
+                    for r in closed]
+            t_metrics = time.perf_counter() - t
+            X = np.array([m.values for m in vals]).reshape(-1, len(METRIC_NAMES))
+            t = time.perf_counter()
+            model_evaluation(model, X, [m.reason for m in vals])
+            t_pred = time.perf_counter() - t
+            totals.append(total)
+            parts_all.append((t_clear, t_close, t_metrics, t_pred))
+            print(f"{name:14s} 80 candidates: {total:.3f} s (clearance {t_clear:.3f}; of {len(keep)} clear: "
+                  f"closing {t_close:.3f}, metrics {t_metrics:.3f}; prediction {t_pred:.4f}); {int(ev.valid.sum())} scored; {load()}")
+    parts = np.median(np.array(parts_all), axis=0)
+    print(f"median round {np.median(totals):.3f} s, max {np.max(totals):.3f} s over {len(totals)} rounds "
+          f"(target <= 0.5 s {'met' if np.median(totals) <= 0.5 else 'NOT met'} at the median); median parts: "
+          f"clearance {parts[0]:.3f}, closing {parts[1]:.3f}, metrics {parts[2]:.3f}, prediction {parts[3]:.4f} s; "
+          f"{load()}")
+
+
+if __name__ == "__main__":
+    main()
