@@ -444,21 +444,29 @@ def reproduce():
 
 
 @reproduce.command("goins")
-@click.option("--quick", is_flag=True, help="12 grasps per object, 5 trials, 10 repeats (minutes, not the paper's sizes).")
+@click.option("--quick", is_flag=True, help="Fewer grasps, trials and repeats (what make demo runs; the report says "
+              "what was reduced).")
 @click.option("--seed", default=0, show_default=True, type=int)
 @click.option("--grasps", default=None, type=int, help="Total grasps, in Fig. 2's proportions (default 522).")
-@click.option("--trials", default=None, type=int, help="Shake trials per grasp (default 10; --quick 5).")
-@click.option("--repeats", default=None, type=int, help="80/20 splits (default 100; --quick 10).")
+@click.option("--grasps-file", default=None, type=click.Path(exists=True, dir_okay=False),
+              help="Grasp table to run instead of sampling (docs/reproduce.md, \"Importing grasps\").")
+@click.option("--units", "grasps_units", default="m", show_default=True, type=click.Choice(["m", "cm", "mm"]),
+              help="Length unit of --grasps-file's x, y, z.")
+@click.option("--trials", default=None, type=int, help="Shake trials per grasp (default 10).")
+@click.option("--repeats", default=None, type=int, help="80/20 splits (default 100).")
+@click.option("--curve-repeats", default=None, type=int, help="Splits per point of the PCA and learning curves (default 20).")
 @click.option("--workers", default=2, show_default=True, type=int)
 @click.option("--resume", is_flag=True, help="Continue a run in --out, skipping finished stages.")
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Folder of every stage and the report.")
-def reproduce_goins_cmd(quick, seed, grasps, trials, repeats, workers, resume, out):
-    """goins-2016 end to end: sample → metrics → shake trials → analysis → report."""
+def reproduce_goins_cmd(quick, seed, grasps, grasps_file, grasps_units, trials, repeats, curve_repeats, workers, resume,
+                        out):
+    """goins-2016 end to end: sample → metrics → shake trials → analysis → report (OUT/report.html)."""
     from grasplab.experiments.reproduce import reproduce_goins
 
     with _progress() as bar:
         summary = reproduce_goins(out, quick=quick, seed=seed, grasps=grasps, trials=trials, repeats=repeats,
-                                  workers=workers, resume=resume, progress=bar)
+                                  curve_repeats=curve_repeats, workers=workers, resume=resume, grasps_file=grasps_file,
+                                  grasps_units=grasps_units, progress=bar)
     s = summary["sample"]
     out_console.print(f"{s['grasps_in_table']} grasps in the table ({s['excluded_no_trials']} without trials, "
                       f"{s['excluded_nan_metrics']} with missing metrics left out): {s['percent_good']:.1f} % good "
@@ -469,7 +477,7 @@ def reproduce_goins_cmd(quick, seed, grasps, trials, repeats, workers, resume, o
     for v in summary["verdicts"]:
         t.add_row(v["claim"], {True: "yes", False: "no", None: "n/a"}[v["holds"]], v["evidence"])
     out_console.print(t)
-    out_console.print(f"timings [s]: {summary['timings']}; summary: {Path(out) / 'summary.json'}")
+    out_console.print(f"timings [s]: {summary['timings']}; report: {Path(out) / 'report.html'}")
 
 
 def main(argv=None) -> int:

@@ -1,22 +1,37 @@
 """The grasp sampler and the end-to-end goins reproduction (tiny: real MuJoCo, metrics and GP)."""
 
 import json
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments.reproduce import reproduce_goins, verdicts
+from grasplab.experiments.goins_verdicts import verdicts
+from grasplab.experiments.reproduce import load_design, reproduce_goins
 from grasplab.experiments.sampling import sample_grasps
 from grasplab.geometry import builtin_object
 from grasplab.hands import barrett_hand
 from grasplab.sim.autograsp import AutoGrasper
 
+TINY = dict(seed=0, grasps=30, trials=2, repeats=3, curve_repeats=2, objects=("martini_glass", "soap_dispenser"))
+TABLES = ("experience.csv", "analysis/metrics.csv", "analysis/gp.csv", "paper_table3.csv", "paper_table4.csv",
+          "paper_sample.csv", "paper_numbers.csv", "verdicts.csv", "leave_one_object_out.csv")
+
 
 @pytest.fixture(scope="module")
 def hand():
     return barrett_hand()
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """One tiny reproduction, uninterrupted, with two workers."""
+    out = tmp_path_factory.mktemp("goins") / "run"
+    return out, reproduce_goins(out, workers=2, **TINY)
 
 
 def test_sampler_is_deterministic_and_collision_free(hand):
@@ -35,47 +50,156 @@ def test_sampler_is_deterministic_and_collision_free(hand):
     assert all(lo <= g.spread <= hi for g in a)
 
 
-def test_verdicts_follow_the_numbers():
-    screen = [{"metric": f"m{i}", "significant": i < 3, "auc": 0.5 + 0.01 * i,
-               "tpr_at": {"0.05": [0.1 * i / 12, 0.0]}} for i in range(12)]
-    models = [{"name": "GP significant (3)", "auc": 0.8, "auc_se": 0.01, "tpr_at": {"0.05": [0.5, 0.0]}},
-              {"name": "GP all 12", "auc": 0.7, "auc_se": 0.01, "tpr_at": {"0.05": [0.4, 0.0]}}]
-    v = {d["claim"]: d["holds"] for d in verdicts({"screen": screen, "models": models, "settings": {"alpha": 0.05}})}
-    assert v["only some metrics are significant"] is True
-    assert v["the GP's TPR at 5 % FPR exceeds the best single metric's"] is True
-    assert v["using only the significant metrics beats using all twelve"] is True
-    models[0]["auc"], models[0]["tpr_at"]["0.05"][0] = 0.6, 0.01
-    v = {d["claim"]: d["holds"] for d in verdicts({"screen": screen, "models": models, "settings": {"alpha": 0.05}})}
-    assert v["the GP's TPR at 5 % FPR exceeds the best single metric's"] is False
-    assert v["using only the significant metrics beats using all twelve"] is False
-
-
-def test_tiny_reproduction_end_to_end_and_rerun(tmp_path):
-    out = tmp_path / "rq"
-    kw = dict(seed=0, grasps=40, trials=2, repeats=3, curve_repeats=2, workers=2,
-              objects=("martini_glass", "soap_dispenser"))
-    s = reproduce_goins(out, **kw)
-    for name in ("grasps.parquet", "metrics.parquet", "experience.csv", "summary.json", "analysis/summary.json",
-                 "analysis/report.html", "sim/martini_glass/run.json"):
-        assert (out / name).exists(), name
+def test_every_stage_writes_consistent_artifacts(run):
+    out, s = run
+    for name in ("grasps.parquet", "metrics.parquet", "summary.json", "analysis/summary.json", "report.html",
+                 "analysis/report.html", "sim/martini_glass/run.json", "figures/table4_auc.png", *TABLES):
+        assert (out / name).stat().st_size > 0, name
     disk = json.loads((out / "summary.json").read_text())
-    assert disk["sample"] == json.loads(json.dumps(s["sample"]))
-    assert set(disk) >= {"settings", "timings", "sample", "verdicts"}
-    assert set(disk["timings"]) == {"sample", "metrics", "simulate", "table", "analysis"}
-    assert all(set(v) == {"claim", "holds", "evidence"} for v in disk["verdicts"]) and len(disk["verdicts"]) >= 3
-    exp = pd.read_csv(out / "experience.csv")
-    assert len(exp) == disk["sample"]["grasps_in_table"]
-    assert disk["sample"]["grasps_sampled"] == len(exp) + disk["sample"]["excluded_no_trials"] + \
-        disk["sample"]["excluded_nan_metrics"]
-    good = (exp["successes"] / exp["trials"] >= 0.8).mean() * 100
-    assert disk["sample"]["percent_good"] == pytest.approx(good)
+    assert disk == json.loads(json.dumps(s, default=float))
+    assert set(disk["timings"]) == {"sample", "metrics", "simulate", "table", "analysis", "report"}
+    assert disk["skipped"] == []
+
+    # % good from the trial rows themselves, independently of the experience table
     trials = pd.concat([pd.read_parquet(p) for p in sorted((out / "sim").glob("*/shard-*.parquet"))])
     assert len(trials) == 2 * disk["sample"]["grasps_sampled"]
-    # the verdicts are those of the analysis numbers on disk
-    assert disk["verdicts"] == verdicts(json.loads((out / "analysis" / "summary.json").read_text()))
+    exp = pd.read_csv(out / "experience.csv")
+    ran = trials[trials["outcome"].isin(["success", "failure"]) & trials["grasp_id"].isin(exp["grasp_id"])]
+    rate = ran.groupby("grasp_id")["outcome"].agg(lambda o: (o == "success").mean())
+    pct = 100 * (rate >= 0.8).mean()
+    assert disk["sample"]["percent_good"] == pytest.approx(pct)
+    assert disk["sample"]["grasps_sampled"] == len(exp) + disk["sample"]["excluded_no_trials"] + \
+        disk["sample"]["excluded_nan_metrics"]
+    sample = pd.read_csv(out / "paper_sample.csv").set_index("object")
+    assert sample.loc["all", "percent_good_sim"] == pytest.approx(pct)
+    assert sample.loc["all", "percent_good_paper"] == 72.0
+    html = (out / "report.html").read_text()
+    assert f"{pct:.1f} % good (paper 72 %)" in html
+    assert "data:image/png;base64," in html and 'src="http' not in html
 
+    # the report's tables are the analysis's numbers
+    analysis = json.loads((out / "analysis" / "summary.json").read_text())
+    t3 = pd.read_csv(out / "paper_table3.csv").set_index("metric")
+    m3 = pd.read_csv(out / "analysis" / "metrics.csv").set_index("metric")
+    np.testing.assert_allclose(t3.loc[m3.index, "p_sim"], m3["p_value"])
+    np.testing.assert_allclose(t3.loc[m3.index, "auc_sim"], m3["auc"])
+    t4 = pd.read_csv(out / "paper_table4.csv")
+    gp = pd.read_csv(out / "analysis" / "gp.csv").set_index("model")
+    np.testing.assert_allclose(t4["auc_sim"], gp.loc[t4["model_sim"], "auc"])
+    assert list(t4["auc_paper"]) == [0.65, 0.71, 0.78, 0.81, 0.80]
+    loo = pd.read_csv(out / "leave_one_object_out.csv")
+    assert set(loo["object"]) == set(TINY["objects"])
+
+    # the verdicts are those of the analysis numbers, in the summary, the CSV and the page
+    assert disk["verdicts"] == verdicts(analysis)
+    v = pd.read_csv(out / "verdicts.csv", keep_default_na=False)
+    assert list(v["claim"]) == [d["claim"] for d in disk["verdicts"]]
+    n_hold = sum(d["holds"] is True for d in disk["verdicts"])
+    assert f"{n_hold} of {len(disk['verdicts'])} claims hold." in html
+    assert html.count("&#10004; holds") == n_hold
+    assert "Not run: this run" in html  # no improvement.json: the Table 5 section says so
+
+
+def test_rerun_refuses_then_resumes_everything(run):
+    out, s = run
     with pytest.raises(GraspLabError, match="already holds"):
-        reproduce_goins(out, **kw)
-    again = reproduce_goins(out, resume=True, **kw)
+        reproduce_goins(out, workers=2, **TINY)
+    with pytest.raises(GraspLabError, match="other settings"):
+        reproduce_goins(out, workers=2, resume=True, **{**TINY, "trials": 3})
+    again = reproduce_goins(out, resume=True, workers=2, **TINY)
     assert again["skipped"] == ["sample", "metrics", "simulate", "table", "analysis"]
     assert again["sample"] == s["sample"] and again["verdicts"] == s["verdicts"]
+
+
+def test_improvement_section_renders_when_present(run, tmp_path):
+    out, _ = run
+    (out / "improvement.json").write_text(json.dumps({"n_grasps": 7, "gp_score_before": 0.3, "gp_score_after": 0.6,
+                                                      "success_before": 0.5, "success_after": 0.7}))
+    try:
+        s = reproduce_goins(out, resume=True, workers=2, **TINY)
+        html = (out / "report.html").read_text()
+        assert s["improvement"]["n_grasps"] == 7 and "Not run: this run" not in html
+        t5 = pd.read_csv(out / "paper_table5.csv")
+        assert list(t5["paper"]) == [32, 0.39, 0.68, 0.61, 0.83] and list(t5["simulation"]) == [7, 0.3, 0.6, 0.5, 0.7]
+    finally:
+        (out / "improvement.json").unlink()
+        (out / "paper_table5.csv").unlink(missing_ok=True)
+
+
+KILLER = textwrap.dedent("""
+    import os, signal, sys
+    from grasplab.experiments.reproduce import reproduce_goins
+
+    def progress(stage, done, total):
+        if stage == "trials" and 0 < done < total:  # the first object's trials are on disk: die mid-stage
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    reproduce_goins(sys.argv[1], workers=1, progress=progress, **{tiny})
+""")
+
+
+def test_killed_mid_stage_resumes_to_the_same_tables(run, tmp_path):
+    """SIGKILL in the trials stage, rerun with resume: the same tables as the uninterrupted run
+    (which also shows that the same seed gives the same tables, with 1 or 2 workers)."""
+    ref, _ = run
+    out = tmp_path / "killed"
+    proc = subprocess.run([sys.executable, "-c", KILLER.format(tiny=repr(TINY)), str(out)], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == -9, proc.stderr[-2000:]
+    assert not (out / "sim" / "done.json").exists() and not (out / "summary.json").exists()
+    assert list((out / "sim" / "martini_glass").glob("shard-*.parquet"))  # some trials were kept
+    s = reproduce_goins(out, resume=True, workers=2, **TINY)
+    assert s["skipped"] == ["sample", "metrics"]
+    for name in TABLES:
+        pd.testing.assert_frame_equal(pd.read_csv(out / name), pd.read_csv(ref / name), obj=name)
+
+
+def test_imported_grasps_run_like_sampled_ones(run, tmp_path):
+    """The sampled grasps written as a grasp table and imported: the same experience, bit for bit."""
+    ref, _ = run
+    g = pd.read_parquet(ref / "grasps.parquet")
+    path = tmp_path / "design.csv"
+    g.to_csv(path, index=False, float_format="%.17g")
+    out = tmp_path / "imported"
+    s = reproduce_goins(out, grasps_file=path, workers=2,
+                        **{k: v for k, v in TINY.items() if k not in ("grasps", "objects")})
+    assert s["settings"]["objects"] == list(TINY["objects"]) and "sampler" not in s["settings"]
+    assert s["settings"]["grasps_per_object"] == {"martini_glass": 15, "soap_dispenser": 15}
+    pd.testing.assert_frame_equal(pd.read_csv(out / "experience.csv"), pd.read_csv(ref / "experience.csv"))
+    assert "Grasps imported from" in (out / "report.html").read_text()
+    # the same table in millimetres reads as the same poses
+    g[["x", "y", "z"]] *= 1000.0
+    g.to_csv(tmp_path / "design_mm.csv", index=False, float_format="%.17g")
+    mm, m = load_design(tmp_path / "design_mm.csv", units="mm"), load_design(path)
+    np.testing.assert_allclose([x.position for x in mm], [x.position for x in m], rtol=0, atol=1e-12)
+
+
+def test_bad_grasp_files_are_refused_clearly(tmp_path):
+    good = "grasp_id,object,x,y,z,qw,qx,qy,qz,spread\n"
+    cases = {
+        "unknown.csv": (good + "g1,teapot,0,0,0.3,1,0,0,0,0\ng2,soda_can,0,0,0.3,1,0,0,0,0\n", r"unknown object 'teapot' "
+                        r"in rows \[1\].*valid objects: .*soda_can"),
+        "nocol.csv": ("grasp_id,object,x,y,z,qw,qx,qy,qz\ng1,soda_can,0,0,0.3,1,0,0,0\n", r"lacks columns \['spread'\]"),
+        "text.csv": (good + "g1,soda_can,0,zero,0.3,1,0,0,0,0\n", r"row 1 \(grasp 'g1'\).*non-numeric"),
+        "dup.csv": (good + "g1,soda_can,0,0,0.3,1,0,0,0,0\ng1,soda_can,0,0,0.3,1,0,0,0,0\n", "duplicate grasp id"),
+        "empty.csv": (good, "holds no grasps"),
+        "euler.csv": (good + "g1,soda_can,0,0,0.3,0,1.57,0,0,0\n", "norm"),
+    }
+    for name, (text, match) in cases.items():
+        (tmp_path / name).write_text(text)
+        with pytest.raises(GraspLabError, match=match):
+            load_design(tmp_path / name)
+    with pytest.raises(GraspLabError, match="not both"):
+        reproduce_goins(tmp_path / "x", grasps=10, grasps_file=tmp_path / "unknown.csv")
+    with pytest.raises(GraspLabError, match=r"'soda_can' in rows \[2\].*valid objects: teapot_like, pitcher"):
+        load_design(tmp_path / "unknown.csv", objects=("teapot_like", "pitcher"))
+
+
+def test_cli_reports_a_bad_grasp_file_in_one_line(tmp_path, capsys):
+    from grasplab.cli import main
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text("grasp_id,object,x,y,z,qw,qx,qy,qz,spread\ng1,teapot,0,0,0.3,1,0,0,0,0\n")
+    assert main(["reproduce", "goins", "--grasps-file", str(bad), "--out", str(tmp_path / "o")]) == 1
+    err = " ".join(capsys.readouterr().err.split())  # rich wraps long lines
+    assert "unknown object 'teapot'" in err and "Traceback" not in err

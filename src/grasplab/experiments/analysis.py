@@ -66,6 +66,8 @@ class AnalysisSettings:
         binomial: also evaluate the successes-out-of-trials GP where counts exist.
         n_jobs: worker processes for the splits (results do not depend on it).
         learning_sizes: training sizes of the learning curve; empty → chosen from the table.
+        curve_metric: the feature whose threshold classifier the learning curve compares the GP
+            with (goins-2016 Fig. 7 uses grasp energy); None → the metric of highest AUC.
     """
 
     repeats: int = 100
@@ -80,6 +82,7 @@ class AnalysisSettings:
     binomial: bool = True
     n_jobs: int = 1
     learning_sizes: tuple[int, ...] = ()
+    curve_metric: str | None = None
 
     def __post_init__(self) -> None:
         if self.repeats < 2 or self.curve_repeats < 2:
@@ -101,6 +104,8 @@ class AnalysisResult:
     operating_thresholds: tuple[float, ...]
     timings: dict = field(default_factory=dict)
     out_dir: Path | None = None
+    curve_metric: str = ""
+    """The feature of the learning curve's threshold classifier."""
 
 
 def _spec(settings: AnalysisSettings, **kw) -> PipelineSpec:
@@ -216,7 +221,13 @@ def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, pr
                         n_jobs=settings.n_jobs, progress=stage("PCA curve"))
     lap("pca_curve")
 
-    best_metric = int(np.argmax([r.roc.auc_mean for r in screen.results]))
+    if settings.curve_metric is None:
+        best_metric = int(np.argmax([r.roc.auc_mean for r in screen.results]))
+    elif settings.curve_metric in names:
+        best_metric = names.index(settings.curve_metric)
+    else:
+        raise EvaluateError(f"curve_metric {settings.curve_metric!r} is not a feature of {table.source}; "
+                            f"features: {names}")
     n_train = min(len(tr) for tr, _ in splits)
     sizes = _learning_sizes(n_train, settings)
     learning = (
@@ -242,7 +253,8 @@ def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, pr
 
     thresholds = tuple(operating_threshold_from_holdout(significant, f) for f in levels)
     result = AnalysisResult(screen=screen, models=models, best_model=best.name, reference_model=reference, pca=pca,
-                            learning=learning, groups=groups, binomial=binomial, operating_thresholds=thresholds, timings=timings, out_dir=out)
+                            learning=learning, groups=groups, binomial=binomial, operating_thresholds=thresholds, timings=timings, out_dir=out,
+                            curve_metric=names[best_metric])
     _write(table, settings, result, out)
     lap("report")
     (out / "summary.json").write_text(json.dumps(_summary(table, settings, result), indent=1, default=_json_default))
@@ -298,8 +310,11 @@ def _summary(table: ExperienceTable, settings: AnalysisSettings, result: Analysi
     if result.pca is not None:
         doc["pca"] = {"explained_variance_ratio": result.pca.explained_variance_ratio, "n_components": result.pca.n_components,
                       "auc_mean": result.pca.auc_mean, "auc_se": result.pca.auc_se}
-    doc["learning_curves"] = [{"name": c.name, "sizes": c.sizes, "auc_mean": c.auc_mean, "auc_se": c.auc_se}
-                              for c in result.learning]
+    gp_curve, th_curve = result.learning
+    doc["learning_curves"] = [{"name": c.name, "kind": kind, "sizes": c.sizes, "auc_mean": c.auc_mean,
+                               "auc_se": c.auc_se, **extra}
+                              for c, kind, extra in ((gp_curve, "gp", {}),
+                                                     (th_curve, "threshold", {"metric": result.curve_metric}))]
     if result.groups is not None:
         g = result.groups
         doc["leave_one_group_out"] = [{"group": str(a), "auc": _finite(b), "n": int(c), "good": int(d)}
@@ -314,6 +329,8 @@ def _write(table: ExperienceTable, settings: AnalysisSettings, result: AnalysisR
     write_frame(screen_table(s), out / "metrics.csv")
     rows = list(result.models) + ([result.binomial] if result.binomial is not None else [])
     write_frame(holdout_table(rows), out / "gp.csv")
+    if result.groups is not None:
+        write_frame(group_table(result.groups), out / "leave_one_group_out.csv")
     significant = next(m for m in result.models if m.name == result.reference_model)
     thresholds = sorted(s.results, key=lambda r: -r.roc.auc_mean)[:3]
     figs = {

@@ -9,16 +9,27 @@ Stages, each cached in ``out_dir`` so that a rerun skips what is finished:
 4. table    → ``experience.csv``: one row per grasp (object, the 12 metrics, successes, trials);
    grasps whose trials were all infeasible or sim_error, or whose metrics are NaN, are left
    out and counted in ``summary.json``;
-5. analysis → ``analysis/``: :func:`~grasplab.experiments.analysis.run_analysis`.
+5. analysis → ``analysis/``: :func:`~grasplab.experiments.analysis.run_analysis`;
+6. report   → ``report.html`` and ``paper_*.csv``, ``verdicts.csv``: every number beside the
+   paper's (:mod:`~grasplab.experiments.goins_report`), the findings decided by
+   :func:`~grasplab.experiments.goins_verdicts.verdicts`.
+
+Instead of sampling, ``grasps_file`` imports grasps designed elsewhere (a grasp table,
+docs/reproduce.md "Importing grasps"). Every stage file is written whole or not at all (a
+temporary file renamed), so a run killed at any point resumes with ``resume=True``.
 
 ``summary.json`` holds ``settings``, ``timings`` (seconds per stage run now; a skipped stage
-shows 0 and is listed in ``skipped``), ``sample`` and ``verdicts``: claims of the paper, each
-with ``holds`` and the numbers it was decided from. Nothing is tuned to make a claim hold.
+shows its time of now, near 0, and is listed in ``skipped``), ``sample``, ``verdicts`` (claims
+of the paper, each ``{claim, holds, evidence}``) and, where the improvement stage of issue 6
+has written ``improvement.json`` into the run folder, ``improvement`` (Table 5). Nothing is
+tuned to make a claim hold.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -29,10 +40,12 @@ import pandas as pd
 from grasplab.data import PAPER_COUNTS, experience_from_frame, write_frame
 from grasplab.errors import GraspLabError
 from grasplab.experiments.analysis import AnalysisSettings, run_analysis
+from grasplab.experiments.goins_report import PAPER_OBJECT, write_goins_report
+from grasplab.experiments.goins_verdicts import verdicts
 from grasplab.experiments.grasp_metrics import compute_grasp_metrics
 from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
 from grasplab.geometry import BUILTIN_OBJECTS, builtin_object
-from grasplab.hands import GRASP_COLUMNS, Grasp, barrett_hand
+from grasplab.hands import GRASP_COLUMNS, Grasp, barrett_hand, read_grasps
 from grasplab.hands.grasp import _parse_preshape
 from grasplab.metrics import METRIC_NAMES
 from grasplab.sim import read_results, simulate
@@ -43,8 +56,6 @@ SUMMARY_VERSION = 1
 QUICK = {"grasps_per_object": 12, "trials": 5, "repeats": 10, "curve_repeats": 5}
 """What ``--quick`` reduces (full: Fig. 2 counts, 10 trials, 100 repeats, 20 curve repeats)."""
 
-_PAPER_NAME = {"remote_control": "remote"}
-"""Built-in object name → its key in ``PAPER_COUNTS`` where they differ."""
 
 Progress = Callable[[str, int, int], None]
 
@@ -53,7 +64,7 @@ def _counts(objects, grasps: int | None, quick: bool) -> dict[str, int]:
     """Grasps per object: Fig. 2's counts, scaled so they sum to ``grasps``, or QUICK's."""
     if quick and grasps is None:
         return {o: QUICK["grasps_per_object"] for o in objects}
-    base = {o: PAPER_COUNTS.get(_PAPER_NAME.get(o, o), 58) for o in objects}
+    base = {o: PAPER_COUNTS.get(PAPER_OBJECT.get(o, o), 58) for o in objects}
     if grasps is None:
         return base
     total = sum(base.values())
@@ -67,55 +78,46 @@ def _frame_to_grasps(df: pd.DataFrame) -> list[Grasp]:
             for r in df.to_dict("records")]
 
 
-def _verdict(claim: str, holds: bool | None, evidence: str) -> dict:
-    return {"claim": claim, "holds": holds, "evidence": evidence}
+def _atomic_write(path: Path, write: Callable[[Path], object]) -> None:
+    """``write(tmp)`` then rename onto ``path``: a killed run leaves the old file or none."""
+    tmp = path.with_name(f".partial-{path.name}")
+    write(tmp)
+    os.replace(tmp, path)
 
 
-def verdicts(summary: dict) -> list[dict]:
-    """The paper's claims decided from an analysis ``summary.json`` (``run_analysis``'s).
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def load_design(path: str | Path, objects: tuple[str, ...] | None = None, units: str = "m") -> list[Grasp]:
+    """Grasps designed elsewhere, checked for a reproduction (docs/reproduce.md, "Importing grasps").
 
     Args:
-        summary: the analysis summary dict (keys ``screen``, ``models``, ``learning_curves``).
+        path: a grasp table (.csv or .parquet, columns ``GRASP_COLUMNS``): the hand frame (palm-face
+            centre, +z the approach) in the built-in object's frame (centre of the resting face, z up).
+        objects: the objects the run may use (default: every built-in object).
+        units: unit of x, y, z ("m", "cm", "mm").
 
     Returns:
-        A list of ``{claim, holds, evidence}``; ``holds`` is None where the numbers are missing.
+        The grasps, in file order.
+
+    Raises:
+        GraspLabError: an unreadable table or bad row (file, row, column named), no grasps, or an
+            object that is not a built-in (or not among ``objects``), listing the valid names.
     """
-    out = []
-    screen = summary["screen"]
-    n_sig = sum(bool(s["significant"]) for s in screen)
-    out.append(_verdict("only some metrics are significant", 0 < n_sig < len(screen),
-                        f"{n_sig} of {len(screen)} metrics have p <= {summary['settings']['alpha']:g} "
-                        "(paper: 9 of 12)"))
-    models = {m["name"]: m for m in summary["models"]}
-    sig = next((m for n, m in models.items() if n.startswith("GP significant")), None)
-    allm = next((m for n, m in models.items() if n.startswith("GP all")), None)
-    best_metric = max(screen, key=lambda s: s["auc"])
-    if sig is not None:
-        gp5, best5 = sig["tpr_at"]["0.05"][0], best_metric["tpr_at"]["0.05"][0]
-        out.append(_verdict("the GP's TPR at 5 % FPR exceeds the best single metric's", bool(gp5 > best5),
-                            f"{sig['name']}: TPR@5% {gp5:.3f}; best single metric by AUC "
-                            f"({best_metric['metric']}): {best5:.3f}"))
-    else:
-        out.append(_verdict("the GP's TPR at 5 % FPR exceeds the best single metric's", None, "no GP on significant metrics"))
-    if sig is not None and allm is not None and n_sig < len(screen):
-        holds = bool(sig["auc"] > allm["auc"])
-        out.append(_verdict("using only the significant metrics beats using all twelve", holds,
-                            f"AUC {sig['name']} {sig['auc']:.3f} ± {sig['auc_se']:.3f} vs {allm['name']} "
-                            f"{allm['auc']:.3f} ± {allm['auc_se']:.3f}"))
-    else:
-        out.append(_verdict("using only the significant metrics beats using all twelve", None,
-                            "not comparable: every metric (or none) is significant"))
-    curves = summary.get("learning_curves", [])
-    if len(curves) == 2:
-        gp, th = curves
-        sizes = np.asarray(gp["sizes"])
-        ahead = np.asarray(gp["auc_mean"]) > np.asarray(th["auc_mean"])
-        big = sizes >= 300
-        holds = bool(ahead[big].all()) if big.any() else None
-        out.append(_verdict("the GP overtakes single-metric thresholding (paper: grasp energy) above ~300 grasps", holds,
-                            f"sizes {sizes.tolist()}: GP ahead of {th['name']} at "
-                            f"{sizes[ahead].tolist()}" + ("" if big.any() else "; no size >= 300 in this run")))
-    return out
+    path = Path(path)
+    grasps = read_grasps(path, units=units)
+    if not grasps:
+        raise GraspLabError(f"grasps file {str(path)!r} holds no grasps")
+    valid = tuple(objects) if objects is not None else tuple(BUILTIN_OBJECTS)
+    rows: dict[str, list[int]] = {}
+    for i, g in enumerate(grasps):
+        if g.object not in valid:
+            rows.setdefault(g.object, []).append(i + 1)
+    if rows:
+        listed = "; ".join(f"{o!r} in rows {r[:5]}{' ...' if len(r) > 5 else ''}" for o, r in rows.items())
+        raise GraspLabError(f"grasps file {str(path)!r}: unknown object {listed}; valid objects: {', '.join(valid)}")
+    return grasps
 
 
 def reproduce_goins(
@@ -130,74 +132,104 @@ def reproduce_goins(
     workers: int = 2,
     resume: bool = False,
     objects: tuple[str, ...] | None = None,
+    grasps_file: str | Path | None = None,
+    grasps_units: str = "m",
     progress: Progress | None = None,
 ) -> dict:
     """Run (or continue) the reproduction in ``out_dir`` and return its summary.
 
     Args:
         out_dir: folder of every stage's output (created).
-        quick: QUICK's reductions (12 grasps per object, 5 trials, 10 repeats) where not given.
+        quick: QUICK's reductions (grasps per object, trials, repeats) where not given.
         seed: seed of the sampler, the trials and the splits.
-        grasps: total grasps (Fig. 2's proportions), or None for Fig. 2's 522 (quick: 12 each).
-        trials: shake trials per grasp (default 10, quick 5).
-        repeats: 80/20 splits of Tables 3 and 4 (default 100, quick 10).
-        curve_repeats: splits per point of the PCA and learning curves (default 20, quick 5).
+        grasps: total grasps (Fig. 2's proportions), or None for Fig. 2's 522 (quick: QUICK's).
+        trials: shake trials per grasp (default 10, quick QUICK's).
+        repeats: 80/20 splits of Tables 3 and 4 (default 100, quick QUICK's).
+        curve_repeats: splits per point of the PCA and learning curves (default 20, quick QUICK's).
         workers: processes for the trials and the splits.
         resume: continue a run in ``out_dir``: finished stages are skipped, the trials resume
             shard by shard (False: a folder that holds a run is an error).
-        objects: built-in object names (default: the nine of the paper).
+        objects: built-in object names (default: the nine of the paper; with ``grasps_file``,
+            the built-ins it names, in the order they first appear there).
+        grasps_file: a grasp table to run instead of sampling (:func:`load_design`); ``grasps``
+            must then be None.
+        grasps_units: length unit of ``grasps_file``'s x, y, z ("m", "cm", "mm").
         progress: ``progress(stage, done, total)``.
 
     Returns:
         The summary dict, also written to ``out_dir/summary.json``.
+
+    Raises:
+        GraspLabError: a folder holding a run (without ``resume``) or another run's settings, a
+            bad grasps file, ``grasps`` given with ``grasps_file``, or an unknown object.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    objects = tuple(objects) if objects is not None else tuple(BUILTIN_OBJECTS)
     trials = trials if trials is not None else (QUICK["trials"] if quick else 10)
     repeats = repeats if repeats is not None else (QUICK["repeats"] if quick else 100)
     curve_repeats = curve_repeats if curve_repeats is not None else (QUICK["curve_repeats"] if quick else 20)
-    counts = _counts(objects, grasps, quick)
+    design = None
+    if grasps_file is not None:
+        if grasps is not None:
+            raise GraspLabError("give either grasps (a number to sample) or grasps_file (grasps to import), not both")
+        design = load_design(grasps_file, objects, grasps_units)
+        named = tuple(dict.fromkeys(g.object for g in design))  # in file order
+        objects = named if objects is None else tuple(o for o in objects if o in named)
+        counts = {o: sum(g.object == o for g in design) for o in objects}
+    else:
+        objects = tuple(objects) if objects is not None else tuple(BUILTIN_OBJECTS)
+        unknown = [o for o in objects if o not in BUILTIN_OBJECTS]
+        if unknown:
+            raise GraspLabError(f"unknown objects {unknown}; valid: {', '.join(BUILTIN_OBJECTS)}")
+        counts = _counts(objects, grasps, quick)
     hand = barrett_hand()
     models = {o: builtin_object(o) for o in objects}
     timings: dict[str, float] = {}
     skipped: list[str] = []
 
-    def tick(stage):
-        return (lambda d, n: progress(stage, d, n)) if progress is not None else None
-
     settings = {"quick": quick, "seed": seed, "objects": list(objects), "grasps_per_object": counts,
                 "trials": trials, "repeats": repeats, "curve_repeats": curve_repeats, "workers": workers,
-                "hand": hand.name, "protocol": "goins", "label_threshold": 0.8, "sampler": SAMPLER_SETTINGS}
+                "hand": hand.name, "protocol": "goins", "label_threshold": 0.8, "curve_metric": "grasp_energy"}
+    if design is not None:
+        settings.update(grasps_file=str(Path(grasps_file).resolve()), grasps_file_sha256=_sha256(Path(grasps_file)),
+                        grasps_units=grasps_units)
+    else:
+        settings["sampler"] = SAMPLER_SETTINGS
     if quick:
         settings["quick_reduced"] = (f"grasps {sum(counts.values())} instead of 522 (Fig. 2), trials {trials} "
                                      f"instead of 10, repeats {repeats} instead of 100, curve repeats "
                                      f"{curve_repeats} instead of 20")
+    out.mkdir(parents=True, exist_ok=True)
     settings_file = out / "settings.json"
     if settings_file.exists() and not resume:
         raise GraspLabError(f"{str(out)!r} already holds a reproduction; pass resume (--resume) to continue it, "
                             "or use a new folder")
     if settings_file.exists() and resume:
         old = json.loads(settings_file.read_text())
-        if old != json.loads(json.dumps(settings)):
-            raise GraspLabError(f"{str(out)!r} holds a run with other settings ({settings_file}); use a new folder")
-    settings_file.write_text(json.dumps(settings, indent=1))
+        new = json.loads(json.dumps(settings))
+        if {k: v for k, v in old.items() if k != "workers"} != {k: v for k, v in new.items() if k != "workers"}:
+            diff = sorted(k for k in set(old) | set(new) if k != "workers" and old.get(k) != new.get(k))
+            raise GraspLabError(f"{str(out)!r} holds a run with other settings ({settings_file}: {diff} differ); "
+                                "use a new folder")
+    _atomic_write(settings_file, lambda t: t.write_text(json.dumps(settings, indent=1)))
 
-    # 1. sample
+    # 1. sample (or import)
     t0 = time.perf_counter()
     gpath = out / "grasps.parquet"
     if resume and gpath.exists():
         gdf = pd.read_parquet(gpath)
         skipped.append("sample")
     else:
-        rows = []
-        for i, o in enumerate(objects):
-            for g in sample_grasps(models[o], hand, counts[o], seed=seed + 1000 * i):
-                rows.append(g.to_row())
-            if progress is not None:
-                progress("sample", i + 1, len(objects))
+        if design is not None:
+            rows = [g.to_row() for g in design if g.object in counts]
+        else:
+            rows = []
+            for i, o in enumerate(objects):
+                for g in sample_grasps(models[o], hand, counts[o], seed=seed + 1000 * i):
+                    rows.append(g.to_row())
+                if progress is not None:
+                    progress("sample", i + 1, len(objects))
         gdf = pd.DataFrame(rows, columns=list(GRASP_COLUMNS))
-        gdf.to_parquet(gpath, index=False)
+        _atomic_write(gpath, lambda t: gdf.to_parquet(t, index=False))
     timings["sample"] = round(time.perf_counter() - t0, 3)
 
     # 2. metrics
@@ -216,7 +248,7 @@ def reproduce_goins(
             if progress is not None:
                 progress("metrics", done, len(gdf))
         mdf = pd.concat(parts, ignore_index=True)
-        mdf.to_parquet(mpath, index=False)
+        _atomic_write(mpath, lambda t: mdf.to_parquet(t, index=False))
     timings["metrics"] = round(time.perf_counter() - t0, 3)
 
     # 3. simulate (the runner resumes shard by shard)
@@ -239,7 +271,7 @@ def reproduce_goins(
             simulate(_frame_to_grasps(sub), hand, models[o], sim_dir / o, protocol="goins", trials=trials, seed=seed,
                      workers=workers, resume=resume, progress=cb)
             before += n_o
-        done_file.write_text(json.dumps({"trials": total}))
+        _atomic_write(done_file, lambda t: t.write_text(json.dumps({"trials": total})))
     timings["simulate"] = round(time.perf_counter() - t0, 3)
 
     # 4. experience table
@@ -257,7 +289,7 @@ def reproduce_goins(
     exp["successes"] = exp["successes"].astype(int)
     exp["trials"] = exp["trials"].astype(int)
     if not (resume and epath.exists()):
-        write_frame(exp, epath)
+        _atomic_write(epath, lambda t: write_frame(exp, t))
     else:
         skipped.append("table")
     timings["table"] = round(time.perf_counter() - t0, 3)
@@ -268,6 +300,7 @@ def reproduce_goins(
         "grasps_sampled": int(len(gdf)),
         "grasps_per_object": {o: int((gdf["object"] == o).sum()) for o in objects},
         "grasps_in_table": int(len(exp)),
+        "grasps_in_table_per_object": {o: int((exp["object"] == o).sum()) for o in objects},
         "excluded_no_trials": int(no_trials.sum()),
         "excluded_nan_metrics": int((nan_metrics & ~no_trials).sum()),
         "trial_outcomes": {k: int(v) for k, v in trials_df["outcome"].value_counts().items()},
@@ -287,14 +320,24 @@ def reproduce_goins(
     else:
         table = experience_from_frame(exp, source=str(epath), group="object", successes="successes",
                                       n_trials="trials", features=tuple(METRIC_NAMES))
-        aset = AnalysisSettings(repeats=repeats, curve_repeats=curve_repeats, seed=seed, n_jobs=workers)
-        run_analysis(table, aset, adir, progress=progress)
+        aset = AnalysisSettings(repeats=repeats, curve_repeats=curve_repeats, seed=seed, n_jobs=workers,
+                                curve_metric=settings["curve_metric"])
+        run_analysis(table, aset, adir, progress=progress)  # writes summary.json last
     timings["analysis"] = round(time.perf_counter() - t0, 3)
     analysis = json.loads(asum.read_text())
 
+    # 6. report (always rebuilt: cheap, and it picks up an improvement.json written since)
+    t0 = time.perf_counter()
     summary = {"format_version": SUMMARY_VERSION, "settings": settings, "timings": timings, "skipped": skipped,
                "sample": sample, "verdicts": verdicts(analysis),
                "files": {"grasps": gpath.name, "metrics": mpath.name, "trials": "sim/", "experience": epath.name,
-                         "analysis": "analysis/", "report": "analysis/report.html"}}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+                         "analysis": "analysis/", "report": "report.html"}}
+    # Table 5 (issue 6): the improvement stage writes its numbers to improvement.json in the run
+    # folder (keys: goins_report.improvement_table); they are carried into the summary and report.
+    ipath = out / "improvement.json"
+    if ipath.exists():
+        summary["improvement"] = json.loads(ipath.read_text())
+    write_goins_report(out, summary, analysis, rates=rate.to_numpy())
+    timings["report"] = round(time.perf_counter() - t0, 3)
+    _atomic_write(out / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=1, default=float)))
     return summary

@@ -1,0 +1,415 @@
+"""The goins reproduction's report: every number beside the paper's, as CSVs and one HTML page.
+
+:func:`comparison_tables` turns a run's summary and its analysis summary into DataFrames whose
+columns pair the paper's value (``*_paper``, from :mod:`grasplab.experiments.goins_paper`) with
+the simulation's (``*_sim``); :func:`write_goins_report` writes them as ``DIR/paper_*.csv``, the
+verdicts as ``DIR/verdicts.csv``, and ``DIR/report.html``: one self-contained page that embeds
+the analysis figures (``DIR/analysis/*.png``) next to the tables. Nothing is recomputed here.
+
+The Table 5 section (GP-guided improvement) renders when the run summary has an
+``improvement`` dict (see :func:`improvement_table` for the keys it reads); without one the
+report says that the section has not been run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from grasplab.data import write_frame
+from grasplab.experiments import goins_paper as paper
+from grasplab.experiments.goins_verdicts import cumulative_variance_line_correlation
+from grasplab.report import figures
+from grasplab.report.html import HtmlReport
+from grasplab.report.tables import with_se
+
+__all__ = ["PAPER_OBJECT", "comparison_tables", "improvement_table", "write_goins_report"]
+
+#: Built-in object name → its name in the paper's Fig. 2 (``goins_paper.SAMPLE``) where they differ.
+PAPER_OBJECT = {"remote_control": "remote"}
+
+NAN = float("nan")
+
+
+def _model(analysis: dict, subset: str) -> dict | None:
+    """The Table 4 model of ``run_analysis`` for a ``TABLE4_SUBSETS`` value."""
+    prefix = {"significant": "GP significant", "all": "GP all"}.get(subset, f"GP {subset}")
+    return next((m for m in analysis["models"] if m["name"] == prefix or m["name"].startswith(prefix + " ")), None)
+
+
+def _tpr(entry: dict | None, level: str, k: int = 0) -> float:
+    if entry is None or level not in entry.get("tpr_at", {}):
+        return NAN
+    return float(entry["tpr_at"][level][k])
+
+
+def sample_table(summary: dict) -> pd.DataFrame:
+    """Grasps per object, paper (Fig. 2) beside the run, with the run's % good per object."""
+    s = summary["sample"]
+    rows = []
+    for obj, n in s["grasps_per_object"].items():
+        rows.append({"object": obj, "grasps_paper": paper.SAMPLE["grasps_per_object"].get(PAPER_OBJECT.get(obj, obj), NAN),
+                     "grasps_sim": int(n), "grasps_in_table_sim": int(s.get("grasps_in_table_per_object", {}).get(obj, n)),
+                     "percent_good_sim": float(s["percent_good_per_object"].get(obj, NAN))})
+    rows.append({"object": "all", "grasps_paper": paper.SAMPLE["grasps"], "grasps_sim": int(s["grasps_sampled"]),
+                 "grasps_in_table_sim": int(s["grasps_in_table"]), "percent_good_sim": float(s["percent_good"])})
+    frame = pd.DataFrame(rows)
+    frame.insert(4, "percent_good_paper", [NAN] * (len(rows) - 1) + [paper.SAMPLE["percent_good"]])
+    return frame
+
+
+def success_rate_table(rates: np.ndarray, trials: int) -> pd.DataFrame:
+    """Grasps per success rate k / trials (the histogram's numbers); the paper gives none."""
+    rates = np.asarray(rates, dtype=float)
+    levels = np.arange(trials + 1) / trials
+    counts = [int(np.sum(np.isclose(rates, lv, atol=1e-9))) for lv in levels]
+    return pd.DataFrame({"success_rate": levels, "grasps_sim": counts,
+                         "good": levels >= paper.SAMPLE["label_threshold"] - 1e-9})
+
+
+def table3(analysis: dict) -> pd.DataFrame:
+    """Table 3 in the paper's row order: t-test, AUC, TPR and % success at 10 % FPR, paper vs run."""
+    by = {s["metric"]: s for s in analysis["screen"]}
+    rows = []
+    for m, (p, auc, tpr10, succ10) in paper.TABLE3.items():
+        s = by.get(m)
+        rows.append({
+            "metric": m, "paper_name": paper.paper_metric_name(m),
+            "p_paper": p, "p_sim": NAN if s is None else float(s["p_value"]),
+            "significant_paper": p < paper.TABLE3_ALPHA, "significant_sim": None if s is None else bool(s["significant"]),
+            "direction_sim": None if s is None else s.get("direction"),
+            "auc_paper": auc, "auc_sim": NAN if s is None else float(s["auc"]),
+            "auc_sim_se": NAN if s is None else float(s.get("auc_se", NAN)),
+            "tpr_at_10_paper": tpr10, "tpr_at_10_sim": _tpr(s, "0.1"), "tpr_at_10_sim_se": _tpr(s, "0.1", 1),
+            "success_at_10_paper": succ10,
+            "success_at_10_sim": NAN if s is None else float(s.get("success_at", {}).get("0.1", NAN)),
+        })
+    return pd.DataFrame(rows)
+
+
+def table4(analysis: dict) -> pd.DataFrame:
+    """Table 4: the GP on 1, 2, 3, the significant and all metrics, paper vs run (mean, SE)."""
+    rows = []
+    for n, (t5, t10, t15, auc) in paper.TABLE4.items():
+        m = _model(analysis, paper.TABLE4_SUBSETS[n])
+        row = {"subset": paper.TABLE4_SUBSETS[n], "metrics_paper": n, "model_sim": None if m is None else m["name"]}
+        for lv, pv in (("5", t5), ("10", t10), ("15", t15)):
+            key = f"{int(lv) / 100:g}"
+            row[f"tpr_at_{lv}_paper"] = pv
+            row[f"tpr_at_{lv}_sim"] = _tpr(m, key)
+            row[f"tpr_at_{lv}_sim_se"] = _tpr(m, key, 1)
+        row["auc_paper"] = auc
+        row["auc_sim"] = NAN if m is None else float(m["auc"])
+        row["auc_sim_se"] = NAN if m is None else float(m["auc_se"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def pca_table(analysis: dict) -> pd.DataFrame | None:
+    """§4.2 per number of PCs: the run's cumulative variance and AUC, the paper's two AUCs."""
+    pca = analysis.get("pca")
+    if not pca:
+        return None
+    evr = np.asarray(pca["explained_variance_ratio"], dtype=float)
+    ks = list(pca["n_components"])
+    known = {1: paper.PCA["auc_first_pc"], paper.PCA["best_n_components"]: paper.PCA["auc_best"]}
+    return pd.DataFrame({"n_components": ks,
+                         "cumulative_variance_sim": [float(evr[:k].sum() / evr.sum()) for k in ks],
+                         "auc_paper": [known.get(k, NAN) for k in ks],
+                         "auc_sim": np.asarray(pca["auc_mean"], float), "auc_sim_se": np.asarray(pca["auc_se"], float)})
+
+
+def learning_table(analysis: dict) -> pd.DataFrame | None:
+    """Fig. 7: GP and threshold AUC per training size (the paper gives only the ~300 crossover)."""
+    curves = analysis.get("learning_curves") or []
+    gp = next((c for c in curves if c.get("kind") == "gp"), curves[0] if curves else None)
+    th = next((c for c in curves if c.get("kind") == "threshold"), curves[1] if len(curves) > 1 else None)
+    if gp is None or th is None:
+        return None
+    return pd.DataFrame({"train_size": np.asarray(gp["sizes"], int),
+                         "gp_auc_sim": gp["auc_mean"], "gp_auc_sim_se": gp["auc_se"],
+                         "threshold_metric": th.get("metric", th["name"]),
+                         "threshold_auc_sim": th["auc_mean"], "threshold_auc_sim_se": th["auc_se"],
+                         "gp_ahead_sim": np.asarray(gp["auc_mean"]) > np.asarray(th["auc_mean"])})
+
+
+def paper_numbers(summary: dict, analysis: dict) -> pd.DataFrame:
+    """Single numbers the paper states in its text, each beside the run's."""
+    s = summary["sample"]
+    sig = _model(analysis, "significant")
+    by = {m["metric"]: m for m in analysis["screen"]}
+    energy = by.get("grasp_energy")
+    rows = [
+        ("grasps", "§3.1, Fig. 2", paper.SAMPLE["grasps"], s["grasps_in_table"]),
+        ("trials per grasp", "§3.2", paper.SAMPLE["trials_per_grasp"], summary["settings"]["trials"]),
+        ("good grasps", "§4", paper.SAMPLE["good"], s["good"]),
+        ("% good", "§4", paper.SAMPLE["percent_good"], s["percent_good"]),
+        ("significant metrics", "Table 3", sum(p < paper.TABLE3_ALPHA for p, *_ in paper.TABLE3.values()),
+         sum(bool(m["significant"]) for m in analysis["screen"])),
+        ("GP TPR at 5 % FPR", "§4.3, §5.1", paper.SEC51["gp_tpr"], _tpr(sig, "0.05")),
+        ("energy TPR at 5 % FPR", "§5.1", paper.SEC51["energy_tpr"], _tpr(energy, "0.05")),
+        ("GP success TPR/(TPR+FPR) at 5 % FPR", "§4.3", paper.SEC51["gp_success"],
+         NAN if sig is None else float(sig.get("success_at", {}).get("0.05", NAN))),
+        ("GP TPR at 10 % FPR", "Fig. 5, §4.1", paper.FIG5["gp_tpr"], _tpr(sig, "0.1")),
+        ("energy TPR at 10 % FPR", "Fig. 5, Table 3", paper.FIG5["energy_tpr"], _tpr(energy, "0.1")),
+        ("GP P(good) threshold at 10 % FPR", "Fig. 6", paper.FIG6["good_region_probability"],
+         (analysis.get("operating_thresholds") or {}).get("0.1")),
+    ]
+    pca = analysis.get("pca")
+    if pca:
+        auc = np.asarray(pca["auc_mean"], float)
+        rows += [
+            ("cumulative variance: correlation with the 45° line", "§4.2", paper.PCA["cumulative_variance_line_correlation"],
+             cumulative_variance_line_correlation(pca["explained_variance_ratio"])),
+            ("GP AUC with PC1 only", "§4.2", paper.PCA["auc_first_pc"], float(auc[0])),
+            ("best GP AUC over the number of PCs", "§4.2", paper.PCA["auc_best"], float(np.nanmax(auc))),
+            ("number of PCs at the best AUC", "§4.2", paper.PCA["best_n_components"],
+             int(pca["n_components"][int(np.nanargmax(auc))])),
+        ]
+    rows.append(("GP overtakes energy thresholding from [grasps]", "Fig. 7, §4.3", paper.FIG7["crossover_grasps"],
+                 _crossover(analysis)))
+    return pd.DataFrame([{"quantity": q, "source": src, "paper": float(p),
+                          "simulation": NAN if v is None else float(v)} for q, src, p, v in rows])
+
+
+def _crossover(analysis: dict) -> float:
+    """The smallest training size from which the GP's AUC stays above the threshold's (NaN: none)."""
+    lt = learning_table(analysis)
+    if lt is None:
+        return NAN
+    ahead = lt["gp_ahead_sim"].to_numpy()
+    for i in range(len(ahead)):
+        if ahead[i:].all():
+            return float(lt["train_size"].iloc[i])
+    return NAN
+
+
+def beyond_tables(analysis: dict) -> dict[str, pd.DataFrame]:
+    """Leave-one-object-out per-object AUC and the binomial GP beside the binary one."""
+    out = {}
+    groups = analysis.get("leave_one_group_out")
+    if groups:
+        out["leave_one_object_out"] = pd.DataFrame([{"object": g["group"], "grasps": g["n"], "good": g["good"],
+                                                     "auc_sim": NAN if g["auc"] is None else g["auc"]} for g in groups])
+    sig, binom = _model(analysis, "significant"), analysis.get("binomial")
+    if sig is not None and binom is not None:
+        rows = []
+        for label, m in (("binary labels (good/bad)", sig), ("binomial (successes of trials)", binom)):
+            row = {"likelihood": label, "model": m["name"]}
+            for lv in ("5", "10", "15"):
+                row[f"tpr_at_{lv}"] = _tpr(m, f"{int(lv) / 100:g}")
+                row[f"tpr_at_{lv}_se"] = _tpr(m, f"{int(lv) / 100:g}", 1)
+            row.update({"auc": m["auc"], "auc_se": m["auc_se"], "brier": m.get("brier")})
+            rows.append(row)
+        out["binomial_vs_binary"] = pd.DataFrame(rows)
+    return out
+
+
+def improvement_table(improvement: Mapping) -> pd.DataFrame:
+    """Table 5 beside the paper from a run's ``improvement`` dict.
+
+    Reads ``n_grasps``, ``gp_score_before``, ``gp_score_after``, ``success_before``,
+    ``success_after`` (fractions; any missing key shows as NaN).
+    """
+    rows = [("grasps improved", "n_grasps"), ("average GP score before", "gp_score_before"),
+            ("average GP score after", "gp_score_after"), ("average success rate before", "success_before"),
+            ("average success rate after", "success_after")]
+    return pd.DataFrame([{"quantity": q, "paper": float(paper.TABLE5[k]),
+                          "simulation": float(improvement[k]) if improvement.get(k) is not None else NAN}
+                         for q, k in rows])
+
+
+def comparison_tables(summary: dict, analysis: dict, rates: np.ndarray | None = None) -> dict[str, pd.DataFrame]:
+    """Every paper-vs-run table, keyed by its CSV stem (``paper_sample`` → ``paper_sample.csv``).
+
+    Args:
+        summary: the run summary (``settings``, ``sample``, ``verdicts``, optional ``improvement``).
+        analysis: the analysis summary (``run_analysis``'s summary.json).
+        rates: (n,) per-grasp success rates of the experience table, for the histogram's numbers.
+
+    Returns:
+        name → frame; frames the run lacks the numbers for are left out.
+    """
+    t = {"paper_sample": sample_table(summary), "paper_numbers": paper_numbers(summary, analysis),
+         "paper_table3": table3(analysis), "paper_table4": table4(analysis)}
+    if rates is not None:
+        t["paper_success_rates"] = success_rate_table(rates, int(summary["settings"]["trials"]))
+    for name, frame in (("paper_pca", pca_table(analysis)), ("paper_fig7", learning_table(analysis))):
+        if frame is not None:
+            t[name] = frame
+    t.update(beyond_tables(analysis))
+    if summary.get("improvement"):
+        t["paper_table5"] = improvement_table(summary["improvement"])
+    t["verdicts"] = pd.DataFrame(summary["verdicts"], columns=["claim", "holds", "evidence"])
+    return t
+
+
+def _show(frame: pd.DataFrame) -> pd.DataFrame:
+    """A frame for display: ``x_sim`` / ``x_sim_se`` merged into "mean ± se"."""
+    return with_se(frame, digits=3)
+
+
+def _figure(rep: HtmlReport, path: Path, caption: str) -> None:
+    if path.is_file():
+        rep.add_figure(path, caption)
+    else:
+        rep.add_note(f"figure {path.name} was not written by the analysis", kind="warning")
+
+
+def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates: np.ndarray | None = None) -> Path:
+    """Write the paper-vs-run CSVs and ``report.html`` into ``out_dir``.
+
+    Args:
+        out_dir: the run folder (holds ``analysis/`` with its figures).
+        summary: the run summary; ``verdicts`` already decided.
+        analysis: the analysis summary.
+        rates: (n,) per-grasp success rates (for the histogram table).
+
+    Returns:
+        The path of ``report.html``.
+    """
+    out = Path(out_dir)
+    adir = out / "analysis"
+    tables = comparison_tables(summary, analysis, rates)
+    for name, frame in tables.items():
+        write_frame(frame, out / f"{name}.csv")
+    st, s = summary["settings"], summary["sample"]
+
+    figs = out / "figures"
+    figs.mkdir(exist_ok=True)
+    per_obj = tables["paper_sample"].iloc[:-1]
+    bars_grasps = figures.plot_paired_bars(
+        per_obj["object"].tolist(), {"paper (Fig. 2)": per_obj["grasps_paper"], "simulation": per_obj["grasps_in_table_sim"]},
+        figs / "grasps_per_object.png", "grasps", "Grasps per object: the study's (Fig. 2) and this run's table")
+    t3 = tables["paper_table3"]
+    bars_t3 = figures.plot_paired_bars(
+        t3["paper_name"].tolist(), {"paper (Table 3)": t3["auc_paper"], "simulation": t3["auc_sim"]},
+        figs / "table3_auc.png", "threshold AUC", "Single-metric threshold AUC, paper's Table 3 order",
+        errors={"simulation": t3["auc_sim_se"].fillna(0.0)})
+    t4 = tables["paper_table4"]
+    bars_t4 = figures.plot_paired_bars(
+        [f"{r.subset} ({r.metrics_paper} in the paper)" for r in t4.itertuples()],
+        {"paper (Table 4)": t4["auc_paper"], "simulation": t4["auc_sim"]}, figs / "table4_auc.png", "GP AUC",
+        "GP AUC on metric subsets", errors={"simulation": t4["auc_sim_se"].fillna(0.0)})
+
+    n_hold = sum(v["holds"] is True for v in summary["verdicts"])
+    n_not = sum(v["holds"] is False for v in summary["verdicts"])
+    rep = HtmlReport("goins-2016 reproduced in simulation",
+                     subtitle=f"{s['grasps_in_table']} grasps × {st['trials']} shake trials, {st['hand']}, "
+                              f"{len(st['objects'])} objects, seed {st['seed']}; {s['percent_good']:.1f} % good "
+                              f"(paper {paper.SAMPLE['percent_good']:.0f} %); {n_hold} findings hold, {n_not} do not")
+    rep.add_paragraph(f"Every number of the study ({paper.CITATION}) that this run can be held against, the "
+                      "paper's beside the simulation's. Paper values are transcribed in "
+                      "grasplab/experiments/goins_paper.py; the CSV files beside this page hold the same tables.")
+    if st.get("quick"):
+        rep.add_note(f"--quick run: {st.get('quick_reduced', 'reduced sizes')}. Numbers are noisier than a full run's, "
+                     "and findings about sizes the run does not reach stay undecided.", kind="warning")
+    if st.get("grasps_file"):
+        rep.add_note(f"Grasps imported from {st['grasps_file']} (sha256 {st.get('grasps_file_sha256', '?')[:12]}…), "
+                     "not sampled.")
+
+    rep.add_heading("Verdicts")
+    rep.add_paragraph("Each finding of the paper decided from this run's numbers by the rule in its text "
+                      "(docs/reproduce.md lists the rules). A finding that does not hold is a result: nothing in the "
+                      "simulation was tuned to make one hold.")
+    rep.add_verdicts([(v["claim"], v["holds"], v["evidence"]) for v in summary["verdicts"]])
+
+    rep.add_heading("The grasp sample set (paper §3.1–3.2, Fig. 2)")
+    rep.add_table(tables["paper_sample"], caption="Grasps per object (paper: Fig. 2; the paper gives % good only "
+                  "overall). Grasps without trials or with missing metrics are left out of the table.",
+                  float_format="{:.1f}")
+    rep.add_figure(bars_grasps, "Grasps per object, paper and simulation.")
+    _figure(rep, adir / "success_rates.png", "Per-grasp success rates of this run; the dashed line is the good/bad "
+            "threshold (0.8). The paper shows no histogram: 376 of 522 grasps (72 %) were good.")
+    if "paper_success_rates" in tables:
+        rep.add_table(tables["paper_success_rates"], caption="Grasps per success rate (the histogram's numbers).",
+                      float_format="{:.2f}")
+    excl = (f"{s['excluded_no_trials']} grasps without a feasible trial and {s['excluded_nan_metrics']} with "
+            f"missing metrics were left out; trial outcomes: {s['trial_outcomes']}.")
+    rep.add_paragraph(excl)
+    if st.get("sampler") and not st.get("grasps_file"):
+        rep.add_note("The study's grasps were designed by 22 people; here a sampler stands in for them "
+                     "(docs/protocols.md, \"Grasp sampler\"; its settings are in summary.json). A different share of "
+                     "good grasps changes every later number, so read the comparisons with that in mind.")
+
+    rep.add_heading("Single metrics (paper Table 3)")
+    rep.add_table(_show(t3), caption="t-test p-value, significance (p < 0.05), threshold AUC, TPR and % success "
+                  "TPR/(TPR+FPR) at 10 % FPR: paper beside simulation, in the paper's row order.",
+                  float_format={"p_paper": "{:.3g}", "p_sim": "{:.3g}"} | {c: "{:.3f}" for c in t3.columns
+                                                                            if c.endswith("_paper") and c != "p_paper"
+                                                                            and not c.startswith("significant")})
+    rep.add_figure(bars_t3, "Threshold AUC per metric, paper and simulation (± SE).")
+
+    rep.add_heading("Principal components (paper §4.2)")
+    if "paper_pca" in tables:
+        rep.add_table(_show(tables["paper_pca"]), caption="Cumulative variance explained and GP AUC against the number "
+                      "of PCs of the significant metrics (paper: 0.76 with PC1, 0.82 with four, no gain beyond).",
+                      float_format="{:.3f}")
+        _figure(rep, adir / "pca.png", "Variance explained and GP AUC against the number of components (this run).")
+    else:
+        rep.add_note("Fewer than two significant metrics: no PCA.", kind="warning")
+
+    rep.add_heading("The GP on metric subsets (paper Table 4)")
+    rep.add_table(_show(t4), caption="TPR at 5/10/15 % FPR and AUC of the GP (z-score → t-test selection → PCA → "
+                  "SE-ARD GP, refitted on every split): paper beside simulation (± SE).", float_format="{:.3f}")
+    rep.add_figure(bars_t4, "GP AUC per metric subset, paper and simulation.")
+
+    rep.add_heading("ROC curves (paper Fig. 5) and the numbers in the text")
+    _figure(rep, adir / "roc.png", "Vertically averaged ROC curves (mean ± SE) of the best single-metric thresholds "
+            "and the GP on the significant metrics (this run).")
+    rep.add_table(tables["paper_numbers"], caption="Numbers the paper states in its text, beside this run's.",
+                  float_format="{:.3f}")
+
+    rep.add_heading("The GP surface (paper Fig. 6)")
+    _figure(rep, adir / "pc_surface.png", "A GP on PC1–PC2 of the significant metrics with its uncertainty "
+            f"(shading); the contour is the good region at 10 % FPR (paper: success probability > "
+            f"{100 * paper.FIG6['good_region_probability']:.0f} %).")
+
+    rep.add_heading("Learning curve (paper Fig. 7)")
+    _figure(rep, adir / "learning_curve.png", "Test AUC against training-set size, GP and single-metric thresholding "
+            "(paper: the GP is worse on small sets and better beyond ~300 grasps).")
+    if "paper_fig7" in tables:
+        rep.add_table(_show(tables["paper_fig7"]), caption="Learning-curve values (the paper gives only the crossover).",
+                      float_format="{:.3f}")
+
+    rep.add_heading("GP-guided improvement (paper Table 5)")
+    # Filled by the improvement stage (grasplab.experiments.improvement, issue 6) through the run
+    # summary's "improvement" dict; see improvement_table for the keys.
+    if "paper_table5" in tables:
+        rep.add_table(tables["paper_table5"], caption="GP-guided grasp improvement: paper (Table 5) beside simulation.",
+                      float_format="{:.3f}")
+        extra = {k: v for k, v in summary["improvement"].items() if k not in paper.TABLE5 and not isinstance(v, (dict, list))}
+        if extra:
+            rep.add_key_values(extra, caption="Further numbers of the improvement stage.")
+    else:
+        rep.add_note("Not run: this run's summary has no improvement section (the GP-guided search of §3.6 is "
+                     "grasplab.experiments.improvement).")
+
+    rep.add_heading("Beyond the paper")
+    if "leave_one_object_out" in tables:
+        rep.add_paragraph("Leave-one-object-out (§6 claims the learned GP transfers to new objects without retraining): "
+                          "the GP on the significant metrics is trained on eight objects and scored on the ninth.")
+        rep.add_table(tables["leave_one_object_out"], caption="AUC on each object when it was never trained on "
+                      "(no AUC where the object's grasps are all good or all bad).", float_format="{:.3f}")
+        _figure(rep, adir / "leave_one_group_out.png", "Leave-one-object-out AUC per object.")
+    if "binomial_vs_binary" in tables:
+        rep.add_paragraph("The binomial-likelihood GP learns from all trials of a grasp (successes out of trials) "
+                          "instead of its good/bad label; both are scored on good/bad on the same splits.")
+        rep.add_table(_show(tables["binomial_vs_binary"]), caption="Binary-label GP and binomial GP, same splits.",
+                      float_format="{:.3f}")
+    _figure(rep, adir / "calibration.png", "Reliability of the GP's probabilities, pooled over the test splits.")
+
+    rep.add_heading("Run")
+    rep.add_key_values({"command settings": ", ".join(f"{k}={v}" for k, v in st.items()
+                                                      if k not in ("sampler", "grasps_per_object", "objects")),
+                        "objects": ", ".join(st["objects"]),
+                        **{f"time: {k} [s]": v for k, v in summary["timings"].items()},
+                        "stages reused from an earlier run": ", ".join(summary.get("skipped", [])) or "none"},
+                       caption="Settings and time per stage.")
+    rep.add_paragraph("Files: grasps.parquet, metrics.parquet, sim/ (one row per trial), experience.csv, analysis/ "
+                      "(metrics.csv = Table 3, gp.csv = Table 4, figures), " +
+                      ", ".join(f"{n}.csv" for n in tables) + ", summary.json.")
+    return rep.write(out / "report.html")

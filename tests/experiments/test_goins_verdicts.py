@@ -1,0 +1,135 @@
+"""The verdicts follow the numbers they are decided from: crafted analysis summaries flip each one."""
+
+import copy
+
+import numpy as np
+import pytest
+
+from grasplab.errors import GraspLabError
+from grasplab.experiments import goins_paper as paper
+from grasplab.experiments.goins_verdicts import CLAIMS, cumulative_variance_line_correlation, verdicts
+from grasplab.metrics import METRIC_NAMES
+
+
+def _entry(auc, tpr5, tpr10, tpr15=None, se=0.01):
+    tpr15 = tpr10 if tpr15 is None else tpr15
+    return {"auc": auc, "auc_se": se, "tpr_at": {"0.05": [tpr5, se], "0.1": [tpr10, se], "0.15": [tpr15, se]},
+            "success_at": {"0.05": tpr5 / (tpr5 + 0.05), "0.1": tpr10 / (tpr10 + 0.1), "0.15": tpr15 / (tpr15 + 0.15)}}
+
+
+def paper_like() -> dict:
+    """An analysis summary holding the paper's own numbers: every finding should hold."""
+    screen = []
+    for m in METRIC_NAMES:
+        p, auc, tpr10, _ = paper.TABLE3[m]
+        tpr5 = paper.SEC51["energy_tpr"] if m == "grasp_energy" else tpr10 / 2
+        screen.append({"metric": m, "p_value": p, "significant": p <= 0.05, "direction": "larger",
+                       **_entry(auc, tpr5, tpr10)})
+    models = []
+    for n, (t5, t10, t15, auc) in paper.TABLE4.items():
+        name = {9: "GP significant (9)", 12: "GP all 12"}.get(n, f"GP top {n}")
+        models.append({"name": name, **_entry(auc, t5, t10, t15)})
+    return {
+        "settings": {"alpha": 0.05},
+        "screen": screen,
+        "models": models,
+        "pca": {"explained_variance_ratio": [0.2, 0.15, 0.13, 0.11, 0.1, 0.09, 0.08, 0.08, 0.06],
+                "n_components": list(range(1, 10)),
+                "auc_mean": [0.76, 0.79, 0.81, 0.82, 0.82, 0.81, 0.81, 0.81, 0.81], "auc_se": [0.01] * 9},
+        "learning_curves": [
+            {"name": "GP (significant)", "kind": "gp", "sizes": [25, 100, 200, 300, 417],
+             "auc_mean": [0.6, 0.7, 0.76, 0.8, 0.81], "auc_se": [0.02] * 5},
+            {"name": "grasp_energy threshold", "kind": "threshold", "metric": "grasp_energy",
+             "sizes": [25, 100, 200, 300, 417], "auc_mean": [0.75, 0.77, 0.78, 0.79, 0.79], "auc_se": [0.02] * 5},
+        ],
+        "leave_one_group_out": [{"group": o, "auc": 0.7, "n": 50, "good": 30} for o in ("pitcher", "soda_can")],
+    }
+
+
+def decided(summary) -> dict:
+    out = verdicts(summary)
+    assert [set(v) for v in out] == [{"claim", "holds", "evidence"}] * len(CLAIMS)
+    return dict(zip(CLAIMS, (v["holds"] for v in out)))
+
+
+def test_the_papers_own_numbers_make_every_finding_hold():
+    assert decided(paper_like()) == {k: True for k in CLAIMS}
+
+
+def _metric(s, name):
+    return next(m for m in s["screen"] if m["metric"] == name)
+
+
+def _gp(s, prefix):
+    return next(m for m in s["models"] if m["name"].startswith(prefix))
+
+
+@pytest.mark.parametrize("key, change", [
+    ("some_significant", lambda s: [m.update(significant=True, p_value=1e-3) for m in s["screen"]]),
+    ("some_significant", lambda s: [m.update(significant=False, p_value=0.5) for m in s["screen"]]),
+    ("paper_insignificant", lambda s: _metric(s, "epsilon").update(p_value=0.01, significant=True)),
+    ("energy_best_metric", lambda s: _metric(s, "skewness").update(auc=0.9)),
+    ("gp_tpr5_beats_metrics", lambda s: _metric(s, "finger_limit")["tpr_at"].update({"0.05": [0.5, 0.01]})),
+    ("gp_tpr10_beats_metrics", lambda s: _gp(s, "GP significant")["tpr_at"].update({"0.1": [0.40, 0.01]})),
+    ("gp_auc_beats_metrics", lambda s: _gp(s, "GP significant").update(auc=0.78)),
+    ("gp_success5_beats_saxena", lambda s: _gp(s, "GP significant")["success_at"].update({"0.05": 0.80})),
+    ("significant_beats_all", lambda s: _gp(s, "GP all").update(auc=0.85)),
+    ("significant_beats_all", lambda s: _gp(s, "GP all")["tpr_at"].update({"0.05": [0.40, 0.01]})),
+    ("significant_best_subset", lambda s: _gp(s, "GP top 3").update(auc=0.9)),
+    ("pcs_raise_auc", lambda s: s["pca"].update(auc_mean=[0.82, 0.81, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8])),
+    ("pcs_raise_auc", lambda s: s["pca"].update(auc_mean=[0.80, 0.805, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8])),
+    ("variance_spread", lambda s: s["pca"].update(explained_variance_ratio=[0.8] + [0.025] * 8)),
+    ("energy_wins_small", lambda s: s["learning_curves"][0]["auc_mean"].__setitem__(0, 0.8)),
+    ("gp_overtakes_300", lambda s: s["learning_curves"][0]["auc_mean"].__setitem__(4, 0.78)),
+    ("transfers_to_new_objects", lambda s: s["leave_one_group_out"][1].update(auc=0.45)),
+])
+def test_each_finding_flips_with_its_numbers(key, change):
+    s = paper_like()
+    change(s)
+    assert decided(s)[key] is False
+
+
+@pytest.mark.parametrize("key, change", [
+    ("gp_overtakes_300", lambda s: [c.update(sizes=[25, 50, 80], auc_mean=c["auc_mean"][:3], auc_se=c["auc_se"][:3])
+                                    for c in s["learning_curves"]]),
+    ("energy_wins_small", lambda s: s.pop("learning_curves")),
+    ("pcs_raise_auc", lambda s: s.pop("pca")),
+    ("variance_spread", lambda s: s.pop("pca")),
+    ("transfers_to_new_objects", lambda s: s.pop("leave_one_group_out")),
+    ("significant_beats_all", lambda s: [m.update(significant=True) for m in s["screen"]]),
+])
+def test_missing_numbers_leave_a_finding_undecided(key, change):
+    s = paper_like()
+    change(s)
+    assert decided(s)[key] is None
+
+
+def test_evidence_quotes_the_numbers():
+    s = paper_like()
+    _gp(s, "GP significant")["tpr_at"]["0.05"] = [0.1234, 0.0456]
+    text = verdicts(s)[CLAIMS.index("gp_tpr5_beats_metrics")]["evidence"]
+    assert "0.123 ± 0.046" in text and "grasp_energy" in text
+
+
+def test_reference_other_than_energy_is_said():
+    s = paper_like()
+    s["learning_curves"][1].update(name="skewness threshold", metric="skewness")
+    assert "not grasp energy" in verdicts(s)[CLAIMS.index("gp_overtakes_300")]["evidence"]
+
+
+def test_incomplete_summary_is_an_error():
+    with pytest.raises(GraspLabError, match="lacks"):
+        verdicts({"screen": []})
+
+
+def test_line_correlation():
+    assert cumulative_variance_line_correlation([0.25] * 4) == pytest.approx(1.0)
+    assert cumulative_variance_line_correlation([0.9, 0.05, 0.05]) < 0.9
+    assert np.isnan(cumulative_variance_line_correlation([1.0]))
+
+
+def test_paper_like_is_not_mutated_by_verdicts():
+    s = paper_like()
+    before = copy.deepcopy(s)
+    verdicts(s)
+    assert s == before
