@@ -227,10 +227,36 @@ def figure_a(args) -> dict:
         "diff_mean": float(diff.mean()),
         "diff_se": float(diff.std(ddof=1) / np.sqrt(diff.size)) if diff.size > 1 else float("nan"),
     }
+    paired_time = _interleaved(X, y, splits[: args.paired], args.blas_threads) if args.paired else None
+    if paired_time:
+        ratios["interleaved, n_jobs=1"] = paired_time["ratio_of_sums"]
     print("  speed-up (sklearn time / ours, per split): " + ", ".join(f"{k}: {v:.2f}x" for k, v in ratios.items()))
     print(f"  AUC ours - sklearn on the {sk_repeats} common splits: {paired['diff_mean']:+.4f} ± {paired['diff_se']:.4f}")
     return {"features": names, "repeats": repeats, "sklearn_repeats": sk_repeats, "runs": rows,
-            "speedup": ratios, "auc_paired": paired}
+            "speedup": ratios, "auc_paired": paired, "interleaved": paired_time}
+
+
+def _interleaved(X, y, splits, blas_threads) -> dict:
+    """Ours and scikit-learn timed split by split, one right after the other (the order
+    alternating), in one process: both see the same machine load, so their ratio is robust on
+    shared cores even when the absolute times are not."""
+    times = {"ours": [], "sklearn": []}
+    factories = {"ours": ours_laplace, "sklearn": sklearn_gpc}
+    before = load()
+    with threadpool_limits(blas_threads):
+        for i, split in enumerate(splits):
+            for name in (("ours", "sklearn") if i % 2 == 0 else ("sklearn", "ours")):
+                t0 = time.perf_counter()
+                repeated_holdout(factories[name](), X, y, name=name, splits=[split], n_jobs=1)
+                times[name].append(time.perf_counter() - t0)
+    ours, sk = np.array(times["ours"]), np.array(times["sklearn"])
+    out = {"splits": len(splits), "ours_s": ours.tolist(), "sklearn_s": sk.tolist(),
+           "ratio_of_sums": float(sk.sum() / ours.sum()), "median_ratio": float(np.median(sk / ours)),
+           "load_before": before, "load_after": load()}
+    print(f"  interleaved on {len(splits)} splits, n_jobs=1: ours {ours.sum():.1f} s, sklearn {sk.sum():.1f} s,"
+          f" ratio of sums {out['ratio_of_sums']:.2f}x, median per-split ratio {out['median_ratio']:.2f}x"
+          f"   load {before[0]:.1f}-{out['load_after'][0]:.1f}", flush=True)
+    return out
 
 
 # ----------------------------------------------------------------------------- figure B
@@ -458,6 +484,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="smoke run: 10 splits, sizes 500 and 1000")
     ap.add_argument("--blas-threads", type=int, default=1,
                     help="BLAS threads for the n_jobs=1 runs of Figure A (0 = library default)")
+    ap.add_argument("--paired", type=int, default=0,
+                    help="Figure A: also time ours and sklearn interleaved split by split on this many splits")
     ap.add_argument("--skip-ep-serial", action="store_true", help="Figure A: skip the EP n_jobs=1 run")
     ap.add_argument("--ep-repeats", type=int, default=None,
                     help="time EP on the first k of the same splits and extrapolate per split")

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import cho_solve, solve_triangular
-from scipy.linalg.lapack import dpotrf, dpotri
+from scipy.linalg.lapack import dpotrf, dpotri, dtrtri
 
 from grasplab.errors import LearnError
 
@@ -97,10 +97,11 @@ def kernel_matvecs(K: np.ndarray, U: np.ndarray, g: np.ndarray) -> tuple[np.ndar
     Returns:
         ((n, d) matrix whose column d is ∂K/∂log ℓ_d g, (n,) vector 2Kg).
     """
-    Kg = K @ g
-    KUg = K @ (U * g[:, None])
-    KU2g = K @ (U * U * g[:, None])
-    return U * U * Kg[:, None] - 2.0 * U * KUg + KU2g, 2.0 * Kg
+    d = U.shape[1]
+    Ug = U * g[:, None]
+    KG = K @ np.column_stack([g, Ug, U * Ug])  # one (n, n) × (n, 2d + 1) product
+    Kg = KG[:, 0]
+    return U * U * Kg[:, None] - 2.0 * U * KG[:, 1 : d + 1] + KG[:, d + 1 :], 2.0 * Kg
 
 
 @dataclass(frozen=True)
@@ -177,15 +178,12 @@ def _factor(sqrt_w: np.ndarray, K: np.ndarray, out: np.ndarray | None = None) ->
     return L
 
 
-def _b_inverse(chol: np.ndarray, ws: Workspace | None = None, symmetric: bool = True) -> np.ndarray:
-    """B⁻¹ (n, n) from the lower Cholesky factor of B, by LAPACK potri (n³/3 flops).
+def _b_inverse(chol: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """B⁻¹ (n, n, symmetric) from the lower Cholesky factor of B, by LAPACK potri (n³/3 flops).
 
     Args:
         chol: (n, n) lower factor (its upper triangle is ignored).
-        ws: workspace to compute in (the result then lives in ``ws.Z``, or ``ws.T`` when
-            symmetric); fresh arrays without.
-        symmetric: mirror the lower triangle into the upper one; without, only the lower
-            triangle (and so the diagonal) of the result is meaningful.
+        ws: workspace to compute in (the result then lives in ``ws.T``); fresh arrays without.
     """
     n = chol.shape[0]
     buf = np.empty((n, n), order="F") if ws is None else ws.Z
@@ -195,11 +193,24 @@ def _b_inverse(chol: np.ndarray, ws: Workspace | None = None, symmetric: bool = 
     inv, info = dpotri(buf, lower=1, overwrite_c=1)
     if info != 0:
         raise LearnError(f"GP inference failed: cannot invert I + W^½KW^½ (LAPACK potri info {info})")
-    if not symmetric:
-        return inv
     full = np.add(inv, inv.T, out=None if ws is None else ws.T)
     full.reshape(-1)[:: n + 1] *= 0.5
     return full
+
+
+def _b_inverse_diag(chol: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """diag B⁻¹ (n,) from the lower Cholesky factor: column sums of squares of L⁻¹.
+
+    diag(L⁻ᵀ L⁻¹) needs L⁻¹ only (LAPACK trtri), not the whole product that potri forms:
+    about a quarter cheaper, and what every EP sweep needs.
+    """
+    n = chol.shape[0]
+    buf = np.empty((n, n), order="F") if ws is None else ws.Z
+    np.multiply(chol, ws.lower if ws is not None else np.tri(n), out=buf)  # zero the upper triangle
+    inv, info = dtrtri(buf, lower=1, overwrite_c=1)
+    if info != 0:
+        raise LearnError(f"GP inference failed: cannot invert the factor of I + W^½KW^½ (LAPACK trtri info {info})")
+    return np.einsum("ij,ij->j", inv, inv)
 
 
 def _z_matrix(b_inv: np.ndarray, sqrt_w: np.ndarray, overwrite: bool = False) -> np.ndarray:
@@ -216,12 +227,14 @@ _MIN_W = 1e-6
 def _posterior_diag(K: np.ndarray, L: np.ndarray, sqrt_w: np.ndarray, b_inv: np.ndarray | None) -> np.ndarray:
     """diag Σ of Σ = (K⁻¹ + W)⁻¹ = K − K W^½ B⁻¹ W^½ K.
 
+    ``b_inv`` is B⁻¹ (n, n), or only its diagonal (n,), or None.
+
     Where w > 0, Σ = W^-½ (I − B⁻¹) W^-½, so diag Σ = (1 − diag B⁻¹) / w costs nothing once
     B⁻¹ is known; otherwise an n × n triangular solve (n³ flops) gives it.
     """
     w = sqrt_w * sqrt_w
     if b_inv is not None and np.all(w > _MIN_W):
-        return (1.0 - np.diagonal(b_inv)) / w
+        return (1.0 - (b_inv if b_inv.ndim == 1 else np.diagonal(b_inv))) / w
     V = solve_triangular(L, sqrt_w[:, None] * K, lower=True, check_finite=False)
     return np.diag(K) - (V * V).sum(0)
 
@@ -350,7 +363,7 @@ def _ep_state(K, mean, y, lik, tau, nu, ws=None):
     """Posterior, cavities and nlml for site precisions tau and f-space site means nu."""
     sw = np.sqrt(tau)
     L = _factor(sw, K, None if ws is None else ws.L)
-    b_inv = _b_inverse(L, ws, symmetric=False) if np.all(tau > _MIN_W) else None
+    b_inv = _b_inverse_diag(L, ws) if np.all(tau > _MIN_W) else None
     sigma_diag = _posterior_diag(K, L, sw, b_inv)
     nu_g = nu - tau * mean  # sites on g = f − m, whose prior mean is zero
     Knu = K @ nu_g
