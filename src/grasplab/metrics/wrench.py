@@ -24,6 +24,12 @@ The tangent directions t1, t2 of each cone are built from the scene itself (the 
 ``p - c`` perpendicular to the normal; failing that, of ``p`` minus the contacts' centroid;
 failing that, a world axis), so a rigid motion of the whole scene (points, normals and centre
 moved together) moves the discretised cones with it and leaves epsilon and volume unchanged.
+
+Three frictional contacts in 6-D (a fingertip grasp) skip qhull: :mod:`grasplab.metrics.hull3`
+enumerates their facets in closed form (exact to rounding, several times faster) and hands back
+to qhull whenever the contacts are not certainly in general position (e.g. parallel normals).
+Everything else is one qhull call whose facet offsets give epsilon and whose volume is the
+volume (no second hull).
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from grasplab.errors import MetricsError
 from grasplab.metrics._validate import cross, float_array, frozen, unit_rows
+from grasplab.metrics.hull3 import three_cone_quality
 
 __all__ = [
     "WrenchSpace",
@@ -235,6 +242,20 @@ def contact_wrenches(
     Raises:
         MetricsError: wrong shapes, NaN/inf, a zero normal, negative friction, edges < 3.
     """
+    w, keep = _validated_wrenches(points, normals, friction, edges, torque_scale, forces_only, center)
+    return frozen(w[keep])
+
+
+def _validated_wrenches(
+    points: object,
+    normals: object,
+    friction: object,
+    edges: object,
+    torque_scale: object,
+    forces_only: bool,
+    center: object,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Check the public arguments and build (k, e, d) wrenches and their (k, e) keep mask."""
     p = float_array("points", points, (None, 3))
     n = unit_rows("normals", float_array("normals", normals, (p.shape[0], 3)))
     c = float_array("center", center, (3,))
@@ -245,8 +266,7 @@ def contact_wrenches(
     )
     centers = np.broadcast_to(c, (k, 3))
     centroid = np.broadcast_to(p.mean(axis=0) if k else c, (k, 3))
-    w, keep = _primitive_wrenches(p, n, mu, centers, np.full(k, float(torque_scale)), centroid, e, forces_only)
-    return frozen(w[keep])
+    return _primitive_wrenches(p, n, mu, centers, np.full(k, float(torque_scale)), centroid, e, forces_only)
 
 
 # --------------------------------------------------------------------------------------------
@@ -285,6 +305,23 @@ def _hull_quality(w: np.ndarray) -> tuple[float, float, str]:
     return eps, max(volume, 0.0), ""
 
 
+def _cones_quality(w: np.ndarray, keep: np.ndarray) -> tuple[float, float, str]:
+    """Epsilon, volume and reason of the hull of one grasp's (k, e, d) wrenches (``keep`` (k, e)).
+
+    Three frictional contacts in 6-D go to the exact closed-form enumeration of
+    :mod:`grasplab.metrics.hull3` (same result as qhull, several times faster); anything else,
+    or a configuration that is not certainly in general position, to qhull.
+    """
+    if w.shape[0] == 3 and w.shape[2] == 6 and w.shape[1] >= 3 and keep.all():
+        flat = w.reshape(-1, 6)
+        scale = float(np.sqrt(np.max(np.einsum("ij,ij->i", flat, flat))))
+        if scale > 0.0:
+            res = three_cone_quality(w, RELATIVE_TOLERANCE * scale)
+            if res is not None:
+                return res[0], max(res[1], 0.0), ""
+    return _hull_quality(w[keep])
+
+
 def wrench_space(
     points: object,
     normals: object,
@@ -312,9 +349,9 @@ def wrench_space(
     Raises:
         MetricsError: invalid input (shapes, NaN, zero normals, negative friction, edges < 3).
     """
-    w = contact_wrenches(points, normals, friction, edges, torque_scale, forces_only, center=center)
-    eps, vol, reason = _hull_quality(w)
-    return WrenchSpace(eps, vol, eps > 0, 3 if forces_only else 6, int(w.shape[0]), reason)
+    w, keep = _validated_wrenches(points, normals, friction, edges, torque_scale, forces_only, center)
+    eps, vol, reason = _cones_quality(w, keep)
+    return WrenchSpace(eps, vol, eps > 0, 3 if forces_only else 6, int(np.count_nonzero(keep)), reason)
 
 
 def wrench_space_checked(
@@ -347,9 +384,8 @@ def wrench_space_checked(
         edges,
         False,
     )
-    w = w[keep]
-    eps, vol, reason = _hull_quality(w)
-    return WrenchSpace(eps, vol, eps > 0, 6, int(w.shape[0]), reason)
+    eps, vol, reason = _cones_quality(w, keep)
+    return WrenchSpace(eps, vol, eps > 0, 6, int(np.count_nonzero(keep)), reason)
 
 
 def wrench_space_batch(
@@ -425,6 +461,6 @@ def wrench_space_batch(
     reasons: list[str] = []
     for g in range(b):
         lo, hi = starts[g], starts[g + 1]
-        eps[g], vol[g], r = _hull_quality(w[lo:hi][keep[lo:hi]])
+        eps[g], vol[g], r = _cones_quality(w[lo:hi], keep[lo:hi])
         reasons.append(r)
     return WrenchSpaceBatch(frozen(eps), frozen(vol), frozen(eps > 0), tuple(reasons))
