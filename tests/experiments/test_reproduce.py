@@ -111,18 +111,21 @@ def test_rerun_refuses_then_resumes_everything(run):
     assert again["sample"] == s["sample"] and again["verdicts"] == s["verdicts"]
 
 
-def test_improvement_section_renders_when_present(run, tmp_path):
+def test_improvement_section_renders_when_present(run):
     out, _ = run
-    (out / "improvement.json").write_text(json.dumps({"n_grasps": 7, "gp_score_before": 0.3, "gp_score_after": 0.6,
-                                                      "success_before": 0.5, "success_after": 0.7}))
+    entry = {"n": 8, "score_before": 0.3, "score_after": 0.6, "success_before": 0.5, "success_after": 0.7, "improved": 2}
+    (out / "improvement").mkdir()
+    (out / "improvement" / "improvement.json").write_text(json.dumps({"improvement": {"pso": entry}}))
     try:
         s = reproduce_goins(out, resume=True, workers=2, **TINY)
         html = (out / "report.html").read_text()
-        assert s["improvement"]["n_grasps"] == 7 and "Not run: this run" not in html
+        assert s["improvement"] == {"pso": entry} and "Not run: this run" not in html
         t5 = pd.read_csv(out / "paper_table5.csv")
-        assert list(t5["paper"]) == [32, 0.39, 0.68, 0.61, 0.83] and list(t5["simulation"]) == [7, 0.3, 0.6, 0.5, 0.7]
+        np.testing.assert_allclose(t5["paper"], [32, 0.39, 0.68, 0.61, 0.83, 1 / 3])
+        np.testing.assert_allclose(t5["pso"], [8, 0.3, 0.6, 0.5, 0.7, 0.25])
     finally:
-        (out / "improvement.json").unlink()
+        (out / "improvement" / "improvement.json").unlink()
+        (out / "improvement").rmdir()
         (out / "paper_table5.csv").unlink(missing_ok=True)
 
 

@@ -7,8 +7,9 @@ verdicts as ``DIR/verdicts.csv``, and ``DIR/report.html``: one self-contained pa
 the analysis figures (``DIR/analysis/*.png``) next to the tables. Nothing is recomputed here.
 
 The Table 5 section (GP-guided improvement) renders when the run summary has an
-``improvement`` dict (see :func:`improvement_table` for the keys it reads); without one the
-report says that the section has not been run.
+``improvement`` section (``grasplab.experiments.improvement.improvement_study``'s
+``{method: entry}``; :func:`improvement_table` lists the keys it reads); without one the report
+says that the section has not been run.
 """
 
 from __future__ import annotations
@@ -208,18 +209,41 @@ def beyond_tables(analysis: dict) -> dict[str, pd.DataFrame]:
     return out
 
 
-def improvement_table(improvement: Mapping) -> pd.DataFrame:
-    """Table 5 beside the paper from a run's ``improvement`` dict.
+def improvement_entries(improvement: Mapping) -> dict[str, Mapping]:
+    """``{method: entry}`` from a run's ``improvement`` section.
 
-    Reads ``n_grasps``, ``gp_score_before``, ``gp_score_after``, ``success_before``,
-    ``success_after`` (fractions; any missing key shows as NaN).
+    Accepts ``improvement_study``'s return value (``{method: entry}``), its ``improvement.json``
+    document (that dict under ``"improvement"``), or one flat entry (named "search").
     """
-    rows = [("grasps improved", "n_grasps"), ("average GP score before", "gp_score_before"),
-            ("average GP score after", "gp_score_after"), ("average success rate before", "success_before"),
-            ("average success rate after", "success_after")]
-    return pd.DataFrame([{"quantity": q, "paper": float(paper.TABLE5[k]),
-                          "simulation": float(improvement[k]) if improvement.get(k) is not None else NAN}
-                         for q, k in rows])
+    if "improvement" in improvement and isinstance(improvement["improvement"], Mapping):
+        improvement = improvement["improvement"]
+    if "score_before" in improvement or "n" in improvement:
+        return {"search": improvement}
+    return {str(k): v for k, v in improvement.items() if isinstance(v, Mapping)}
+
+
+def improvement_table(improvement: Mapping) -> pd.DataFrame:
+    """Table 5 beside the paper, one column per search method.
+
+    Reads per method ``n``, ``score_before``, ``score_after`` (mean GP P(good)),
+    ``success_before``, ``success_after`` (mean shake success rate) and ``improved`` (seeds
+    whose success rate rose); a missing key shows as NaN.
+    """
+    entries = improvement_entries(improvement)
+    rows = [("grasps searched from", "n"), ("average GP score before", "score_before"),
+            ("average GP score after", "score_after"), ("average success rate before", "success_before"),
+            ("average success rate after", "success_after"), ("fraction of grasps improved", "improved_fraction")]
+    out = []
+    for label, key in rows:
+        row = {"quantity": label, "paper": float(paper.TABLE5[key])}
+        for m, e in entries.items():
+            if key == "improved_fraction":
+                v = e["improved"] / e["n"] if e.get("improved") is not None and e.get("n") else None
+            else:
+                v = e.get(key)
+            row[m] = NAN if v is None else float(v)
+        out.append(row)
+    return pd.DataFrame(out)
 
 
 def comparison_tables(summary: dict, analysis: dict, rates: np.ndarray | None = None) -> dict[str, pd.DataFrame]:
@@ -381,9 +405,6 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     if "paper_table5" in tables:
         rep.add_table(tables["paper_table5"], caption="GP-guided grasp improvement: paper (Table 5) beside simulation.",
                       float_format="{:.3f}")
-        extra = {k: v for k, v in summary["improvement"].items() if k not in paper.TABLE5 and not isinstance(v, (dict, list))}
-        if extra:
-            rep.add_key_values(extra, caption="Further numbers of the improvement stage.")
     else:
         rep.add_note("Not run: this run's summary has no improvement section (the GP-guided search of §3.6 is "
                      "grasplab.experiments.improvement).")

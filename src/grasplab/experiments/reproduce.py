@@ -20,9 +20,9 @@ temporary file renamed), so a run killed at any point resumes with ``resume=True
 
 ``summary.json`` holds ``settings``, ``timings`` (seconds per stage run now; a skipped stage
 shows its time of now, near 0, and is listed in ``skipped``), ``sample``, ``verdicts`` (claims
-of the paper, each ``{claim, holds, evidence}``) and, where the improvement stage of issue 6
-has written ``improvement.json`` into the run folder, ``improvement`` (Table 5). Nothing is
-tuned to make a claim hold.
+of the paper, each ``{claim, holds, evidence}``) and, where an improvement study
+(``grasplab.experiments.improvement``, Table 5) has written ``improvement/improvement.json`` into
+the run folder, ``improvement`` (its ``{method: entry}``). Nothing is tuned to make a claim hold.
 """
 
 from __future__ import annotations
@@ -332,11 +332,11 @@ def reproduce_goins(
                "sample": sample, "verdicts": verdicts(analysis),
                "files": {"grasps": gpath.name, "metrics": mpath.name, "trials": "sim/", "experience": epath.name,
                          "analysis": "analysis/", "report": "report.html"}}
-    # Table 5 (issue 6): the improvement stage writes its numbers to improvement.json in the run
-    # folder (keys: goins_report.improvement_table); they are carried into the summary and report.
-    ipath = out / "improvement.json"
+    # Table 5 (issue 6): an improvement study run into DIR/improvement/ (improvement_study's
+    # improvement.json) is carried into the summary and the report (goins_report.improvement_table).
+    ipath = out / "improvement" / "improvement.json"
     if ipath.exists():
-        summary["improvement"] = json.loads(ipath.read_text())
+        summary["improvement"] = json.loads(ipath.read_text())["improvement"]
     write_goins_report(out, summary, analysis, rates=rate.to_numpy())
     timings["report"] = round(time.perf_counter() - t0, 3)
     _atomic_write(out / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=1, default=float)))
