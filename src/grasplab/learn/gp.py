@@ -139,6 +139,10 @@ class _GPBase:
 
         cache = {"warm": None}
         ws = Workspace(X.shape[0])
+        # L-BFGS-B sees nlml per training row: its first step is the raw gradient, which on the
+        # total nlml (gradients of tens) flies to the bounds and wastes an evaluation. The
+        # gradient tolerance is scaled alike, so the stopping rule is unchanged.
+        n_rows = X.shape[0]
 
         def unpack(theta):
             ell = np.exp(theta[:n_ell])
@@ -161,7 +165,7 @@ class _GPBase:
             except LearnError:
                 return np.inf, np.zeros_like(theta)
             cache.update(warm=post.warm, theta=theta.copy(), mode=mode, dmode=dmode)
-            return post.nlml, grad if fit_mean else grad[:-1]
+            return post.nlml / n_rows, (grad if fit_mean else grad[:-1]) / n_rows
 
         starts = [np.concatenate([np.log(ell0), [np.log(sf0)], [mean0] if fit_mean else []])]
         rng = np.random.default_rng(self.random_state)
@@ -177,7 +181,7 @@ class _GPBase:
             cache.clear()
             cache["warm"] = None
             res = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=bounds,
-                           options={"maxiter": int(self.max_iter), "gtol": 1e-5, "ftol": float(self.tol)})
+                           options={"maxiter": int(self.max_iter), "gtol": 1e-5 / n_rows, "ftol": float(self.tol)})
             self.n_iter_ += int(res.nit)
             if np.isfinite(res.fun) and (best is None or res.fun < best.fun):
                 best = res
