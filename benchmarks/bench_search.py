@@ -10,6 +10,11 @@ t-test selection → PCA → Laplace GP) fitted on grasplab's synthetic 522-row 
 prediction cost is that of a paper-sized GP (522 training rows); its scores are not the point.
 Each round is timed whole, then its three parts are timed again separately. The machine's load
 is printed with every figure (the 2 cores are shared).
+
+``--study RUN`` instead runs the Table 5 analog (``improvement_study``, all three methods) on a
+finished ``grasplab reproduce goins`` folder RUN: the default pipeline fitted on RUN/experience.csv
+(good: success rate >= 0.8), seeds drawn from RUN/grasps.parquet, output in ``--out``; it prints
+the ``improvement`` entry and the wall time.
 """
 
 import argparse
@@ -53,7 +58,15 @@ def main() -> None:
     ap.add_argument("--objects", default="soda_can,water_bottle,cracker_box,pitcher")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--study", default=None, help="a reproduce-goins folder: run the Table 5 analog on it")
+    ap.add_argument("--out", default="/tmp/grasplab-bench-search-study")
+    ap.add_argument("--seeds", type=int, default=32)
+    ap.add_argument("--budget", type=int, default=500)
+    ap.add_argument("--trials", type=int, default=10)
     a = ap.parse_args()
+    if a.study:
+        study(a)
+        return
     hand = barrett_hand()
     t0 = time.perf_counter()
     model = paper_sized_model()
@@ -96,6 +109,32 @@ def main() -> None:
           f"(target <= 0.5 s {'met' if np.median(totals) <= 0.5 else 'NOT met'} at the median); median parts: "
           f"clearance {parts[0]:.3f}, closing {parts[1]:.3f}, metrics {parts[2]:.3f}, prediction {parts[3]:.4f} s; "
           f"{load()}")
+
+
+def study(a) -> None:
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from grasplab.experiments.improvement import improvement_study
+    from grasplab.hands import Grasp
+
+    run = Path(a.study)
+    exp = pd.read_csv(run / "experience.csv")
+    X = exp[list(METRIC_NAMES)].to_numpy(dtype=float)
+    y = (exp["successes"] / exp["trials"] >= 0.8).astype(int).to_numpy()
+    model = FittedModel(make_pipeline().fit(X, y), tuple(METRIC_NAMES), 0.5, 0.05, 0.8, str(run), len(y))
+    gdf = pd.read_parquet(run / "grasps.parquet")
+    grasps = [Grasp(str(r.grasp_id), str(r.object), [r.x, r.y, r.z], [r.qw, r.qx, r.qy, r.qz], spread=float(r.spread))
+              for r in gdf.itertuples()]
+    objects = {o: builtin_object(o) for o in sorted(gdf["object"].unique())}
+    print(f"model on {len(y)} rows ({int(y.sum())} good); {len(grasps)} candidate seeds; {load()}", flush=True)
+    t = time.perf_counter()
+    res = improvement_study(model, grasps, objects, barrett_hand(), a.out, n_seeds=a.seeds, budget=a.budget,
+                            trials=a.trials, seed=a.seed, workers=2)
+    print(json.dumps({m: {k: v for k, v in e.items() if k != "per_object"} for m, e in res.items()}, indent=1))
+    print(f"study wall time {time.perf_counter() - t:.1f} s; {load()}; report {Path(a.out) / 'report.html'}")
 
 
 if __name__ == "__main__":

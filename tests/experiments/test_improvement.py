@@ -59,18 +59,17 @@ def test_scorer_discards_infeasible_and_contactless_grasps(setup):
 
 
 def test_search_on_real_grasps_moves_toward_the_known_good_region(setup):
-    # the third-lowest seed (P = 0.06); from the two lowest, precision grasps 5-10 cm off the
-    # can, 400 evaluations raise P(good) to 0.27 and 0.81 without always enclosing more
-    seed = _low(setup, 2)
-    res = improve_grasp(seed, setup["scorer"], "alg1", settings=SearchSettings(budget=400), rng=0)
-    assert res.seed_score < 0.2 and res.stop_reason == "target" and res.score >= 0.8 and res.evaluations <= 400
-    # the model's good region is a large enclosed volume: the best grasp encloses more
-    t = compute_grasp_metrics([seed, res.best], setup["hand"], setup["obj"])
+    seeds = [_low(setup, k) for k in range(3)]
+    res = [improve_grasp(s, setup["scorer"], "alg1", settings=SearchSettings(budget=400), rng=0) for s in seeds]
+    assert all(r.evaluations <= 400 and r.improved for r in res)
+    assert sum(r.stop_reason == "target" and r.score >= 0.8 for r in res) >= 2, [r.score for r in res]
+    # the model's good region is a large enclosed volume: the best grasps enclose more
+    t = compute_grasp_metrics(seeds + [r.best for r in res], setup["hand"], setup["obj"])
     assert (t.metrics_reason == "").all()
-    assert t.volume_enclosed.iloc[1] > t.volume_enclosed.iloc[0]
+    assert t.volume_enclosed.iloc[3:].mean() > t.volume_enclosed.iloc[:3].mean()
     # what is returned is feasible by the sampler's rule
-    assert setup["scorer"].grasper.clearance([res.best])[0] >= SAMPLER_SETTINGS["min_clearance_m"]
-    m = pc_map(setup["model"], res, n=12)
+    assert (setup["scorer"].grasper.clearance([r.best for r in res]) >= SAMPLER_SETTINGS["min_clearance_m"]).all()
+    m = pc_map(setup["model"], res[0], n=12)
     assert m["prob"].shape == (12, 12) and m["path_xy"].shape[1] == 2 and (m["std"] >= 0).all()
 
 

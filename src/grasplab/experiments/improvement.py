@@ -310,7 +310,8 @@ def improvement_study(
     ``trials`` Goins shake trials of each seed and of each method's final grasp
     (``grasplab.sim.simulate``, resumable per folder). Writes into ``out_dir``: seeds.csv,
     improved-<method>.csv, paths.csv, sim/<original|method>/<object>/, fig4-<method>.png (the
-    first seed's path), fig8/ (rendered before/after of the first seed, if GL works),
+    path of the search whose P(good) rose most), fig8.png (the two seeds the first method
+    raised most, rendered before/after; skipped with a notice where no GL works),
     improvement.json (settings, per-seed rows, the returned dict) and report.html.
 
     Args:
@@ -338,8 +339,8 @@ def improvement_study(
         ``success_after`` (mean shake success rate), ``success_before_ci95``,
         ``success_after_ci95`` (Student-t 95 % intervals over the seeds), ``improved``
         (seeds whose success rate rose), ``score_improved`` (seeds whose P(good) rose),
-        ``reached_target``, ``mean_evaluations`` and ``per_object`` (n, scores, success rates,
-        improved per object).
+        ``reached_target``, ``mean_evaluations``, ``search_seconds`` (all of the method's
+        searches) and ``per_object`` (n, scores, success rates, improved per object).
 
     Raises:
         SearchError: an unknown method, a grasp of an object not in ``objects``, or no seed
@@ -374,12 +375,15 @@ def improvement_study(
     write_grasps(seeds, out / "seeds.csv")
     results: dict[str, list[SearchResult]] = {m: [] for m in methods}
     total = len(seeds) * len(methods)
+    seconds: dict[str, float] = {}
     for mi, m in enumerate(methods):
+        t0 = time.perf_counter()
         for k, s in enumerate(seeds):
             results[m].append(improve_grasp(s, scorers[s.object], m, settings=settings, perturbation=pert,
                                             rng=np.random.default_rng([seed, k])))
             if progress is not None:
                 progress("improvement: search", mi * len(seeds) + k + 1, total)
+        seconds[m] = time.perf_counter() - t0
     path_table([r for m in methods for r in results[m]]).to_csv(out / "paths.csv", index=False, float_format="%.10g")
     improved = {m: [replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results[m]]
                 for m in methods}
@@ -407,24 +411,27 @@ def improvement_study(
         after_r = shake(m, improved[m])
         after_s = np.array([r.score if r.best is not None else r.seed_score for r in results[m]])
         summary[m] = _entry(before_s, after_s, before_r, after_r, [s.object for s in seeds], results[m])
+        summary[m]["search_seconds"] = round(seconds[m], 3)
         for k, r in enumerate(results[m]):
             per_seed.append({"method": m, "grasp_id": r.seed.id, "object": r.seed.object,
                              "score_before": float(before_s[k]), "score_after": float(after_s[k]),
                              "success_before": float(before_r[k]), "success_after": float(after_r[k]),
                              "evaluations": r.evaluations, "stop_reason": r.stop_reason})
     figs = {}
-    for m in methods:
-        if results[m]:
-            figs[m] = _fig4(model, results[m][0], out / f"fig4-{m}.png", target)
+    for m in methods:  # Fig. 4: the search whose P(good) rose most
+        k = int(np.argmax([r.score - r.seed_score if r.best is not None else -np.inf for r in results[m]]))
+        figs[m] = _fig4(model, results[m][k], out / f"fig4-{m}.png", target)
     notice = ""
-    pair = None
-    if render and seeds and methods:
-        r0 = results[methods[0]][0]
-        got = _render_pair(hand, objects[r0.seed.object], r0.seed, improved[methods[0]][0], out / "fig8")
-        if isinstance(got, str):
-            notice = f"Fig. 8 skipped: {got}"
-        else:
-            pair = got
+    pairs = []
+    if render and methods:  # Fig. 8: the two seeds whose P(good) the first method raised most
+        first = results[methods[0]]
+        for k in np.argsort([-(r.score - r.seed_score) if r.best is not None else np.inf for r in first])[:2]:
+            got = _render_pair(hand, objects[first[k].seed.object], first[k].seed, improved[methods[0]][k], out / "fig8")
+            if isinstance(got, str):
+                notice = f"Fig. 8 skipped: {got}"
+                pairs = []
+                break
+            pairs.append((got, f"{first[k].seed.id}: P(good) {first[k].seed_score:.2f} → {first[k].score:.2f}"))
     doc = {"settings": {"methods": list(methods), "n_seeds": n_seeds, "n_chosen": len(seeds), "target": target,
                         "budget": budget, "trials": trials, "seed": seed, "objective": objective.kind,
                         "lcb_k": objective.k, "perturbation": {"sigma_position_m": pert.sigma_position,
@@ -434,11 +441,11 @@ def improvement_study(
            "improvement": summary, "per_seed": per_seed, "notices": [notice] if notice else [],
            "seconds": round(time.perf_counter() - t_start, 3)}
     (out / "improvement.json").write_text(json.dumps(doc, indent=1, default=float))
-    _study_report(doc, figs, pair, out / "report.html")
+    _study_report(doc, figs, pairs, out / "report.html")
     return summary
 
 
-def _study_report(doc: dict, figs: dict, pair, path: Path) -> Path:
+def _study_report(doc: dict, figs: dict, pairs: list, path: Path) -> Path:
     from grasplab.report import HtmlReport, figures
 
     s = doc["settings"]
@@ -463,11 +470,12 @@ def _study_report(doc: dict, figs: dict, pair, path: Path) -> Path:
     for m, p in figs.items():
         if p is not None:
             rep.add_figure(p, f"Fig. 4 analog ({m}): GP P(good) over PC1–PC2 with its uncertainty as a white veil; "
-                              "the search path of the first seed (square: seed, diamond: final grasp).")
-    if pair is not None:
+                              "the path of the search whose P(good) rose most (square: seed, diamond: final grasp).")
+    if pairs:
         try:
-            fig8 = figures.plot_before_after([pair], path.parent / "fig8.png", labels=["seed → improved"])
-            rep.add_figure(fig8, "Fig. 8 analog: the first seed grasp before (left) and after (right) the search.")
+            fig8 = figures.plot_before_after([p for p, _ in pairs], path.parent / "fig8.png", labels=[t for _, t in pairs])
+            rep.add_figure(fig8, f"Fig. 8 analog: seed grasps before (left) and after (right) {next(iter(figs))}'s "
+                                 "search, the two whose P(good) rose most.")
         except ReportError as exc:
             rep.add_note(f"Fig. 8 skipped: {exc}", kind="warn")
     for n in doc["notices"]:
