@@ -37,6 +37,10 @@ from grasplab.learn.likelihoods import LIKELIHOODS
 #: constant mean; keeps a flat likelihood from sending a hyperparameter to infinity.
 LOG_BOUNDS = (-7.0, 7.0)
 MEAN_BOUNDS = (-10.0, 10.0)
+#: Correction pairs L-BFGS-B keeps: at least the count of hyperparameters of a typical fit
+#: (d + 2 for d ≤ 18), so that it is full BFGS there; the default 10 cost 10 % more
+#: evaluations per fit on 11 hyperparameters.
+_LBFGS_MEMORY = 20
 
 INFERENCES = ("ep", "laplace")
 
@@ -97,6 +101,11 @@ class _GPBase:
             return laplace_gradient(post, K, U, mean_vec, self._k, self._m, LIKELIHOODS[self.likelihood], ws)
         return (*ep_gradient(post, K, U, ws), None)
 
+    def _posterior(self, X, ell, sf, mean, warm=None) -> Posterior:
+        """The tightly converged posterior at (ℓ, σ_f, mean), in fresh arrays (no gradient)."""
+        U = scaled_inputs(X, np.broadcast_to(ell, (X.shape[1],)))
+        return self._infer(se_kernel(U, U, sf * sf), np.full(X.shape[0], mean), warm, True, None, None)
+
     def _nlml_and_grad(self, X, ell, sf, mean, warm=None, tight=True, ws=None, f_start=None):
         """nlml at (ℓ, σ_f, mean), its gradient in (log ℓ, log σ_f, mean), and the latent mode's
         first-order movement with those (Laplace; None for EP), as (post, grad, mode, dmode).
@@ -127,8 +136,7 @@ class _GPBase:
         self._n_evaluations = 0
         self.n_iter_ = 0
         if not self.optimize:
-            post = self._nlml_and_grad(X, ell0, sf0, mean0)[0]
-            return ell0, sf0, mean0, post
+            return ell0, sf0, mean0, self._posterior(X, ell0, sf0, mean0)
         if self.length_scale is None:
             # Start from length-scales of the data's spread times √d, so that a typical pair
             # of points is about one length-scale apart: from ℓ = 1 in many dimensions the
@@ -181,15 +189,15 @@ class _GPBase:
             cache.clear()
             cache["warm"] = None
             res = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=bounds,
-                           options={"maxiter": int(self.max_iter), "gtol": 1e-5 / n_rows, "ftol": float(self.tol)})
+                           options={"maxiter": int(self.max_iter), "gtol": 1e-5 / n_rows, "ftol": float(self.tol),
+                                    "maxcor": _LBFGS_MEMORY})
             self.n_iter_ += int(res.nit)
             if np.isfinite(res.fun) and (best is None or res.fun < best.fun):
                 best = res
         if best is None:
             raise LearnError("GP hyperparameter fit failed from every start (non-finite marginal likelihood)")
         ell, sf, mean = unpack(best.x)
-        post = self._nlml_and_grad(X, ell, sf, mean, cache["warm"])[0]
-        return ell, sf, mean, post
+        return ell, sf, mean, self._posterior(X, ell, sf, mean, cache["warm"])
 
     def _store(self, X, ell, sf, mean, post):
         self.X_train_ = X
