@@ -7,10 +7,14 @@ Grasps: per object, random approach directions (side grasps toward the object's 
 of its height, 1 in 5 from above), random roll and spread; each hand is moved in along its
 approach until the open hand is 2-10 mm from the object (bisection on AutoGrasper.clearance),
 so every grasp is feasible and most touch. Generating them is not timed.
-compare: K grasps per object on the soda can and the water bottle closed (a) kinematically and
-(b) by the simulator's closing (grasplab.sim.trial's closing loop, gravity off, object mass x 1e4
-so it stays put); mean contact-point distance (each dynamic contact to the nearest kinematic one
-of the same link) and mean closing-joint difference.
+compare: K grasps per object (all nine built-ins by default) closed (a) kinematically and (b) by
+the simulator's closing (grasplab.sim.trial's closing loop, unchanged; gravity off) in three
+set-ups: "free" (object free with mass x 1e4, the previous comparison: the fingers still push it),
+"pinned" (object held in place by a huge damping on its free joint) and "rigid" (object and the
+virtual arm held, so only the finger closing rules differ). Distributions (median, mean, 90th
+percentile, max; per finger) of the contact-point distance (each dynamic contact, taken on the
+object's surface, to the nearest kinematic contact of the same link), of the closing-joint
+differences, and counts of links that touch in only one of the two closings.
 """
 
 import argparse
@@ -107,52 +111,143 @@ def throughput(n):
           f"{hull_all / count * 1e3:.2f} ms ({hull_all / tot:.0%}) + rest {(tot - close_t - hull_all) / count * 1e3:.2f} ms; {load()}")
 
 
-def compare(k):
+MODES = {
+    "free": "object free, mass x 1e4 (the previous comparison)",
+    "pinned": "object held in place, hand on its arm servo",
+    "rigid": "object and arm held in place (closing rules alone)",
+}
+
+
+def _stats(a) -> str:
+    a = np.asarray(a, dtype=float)
+    if a.size == 0:
+        return "n 0"
+    return (f"median {np.median(a):.1f}, mean {np.mean(a):.1f}, p90 {np.percentile(a, 90):.1f}, max {np.max(a):.1f} "
+            f"(n {a.size})")
+
+
+def _dynamic_close(scene, runner_cls, proto, obj, g, hand, mode):
+    """The simulator's own closing (sim.trial's closing loop, gravity off) of one grasp; the
+    object (and, in "rigid", the arm) held in place by a huge damping on its dofs, which the
+    implicit integrator takes exactly. Returns object-frame contacts (link, point on the object
+    surface), final closing joints, palm and object displacement [m], and an error or ""."""
+    m, d = scene.model, scene.data
+    jv = hand.joint_values(g.spread, g.preshape)
+    spread_ctrl = np.array([jv.get(s.joint, 0.0) for s in hand.spread])
+    m.opt.gravity[:] = 0.0
+    scene.place(obj.rest_pos, obj.rest_quat, g.position, g.quaternion, jv, spread_ctrl,
+                mass_scale=1e4 if mode == "free" else 1.0)
+    damping = m.dof_damping.copy()
+    if mode in ("pinned", "rigid"):
+        m.dof_damping[scene.obj_vadr:scene.obj_vadr + 6] = 1e9
+    if mode == "rigid":
+        m.dof_damping[scene.arm_vadr] = 1e9
+    palm0, obj0 = d.xpos[scene.palm_body].copy(), d.xpos[scene.obj_body].copy()
+    err = ""
+    try:
+        runner_cls(scene, proto).close()
+    except Exception as exc:  # the runner's health check (e.g. penetration beyond its limit)
+        err = str(exc) or type(exc).__name__
+    finally:
+        m.dof_damping[:] = damping
+    rot, pos = d.xmat[scene.obj_body].reshape(3, 3), d.xpos[scene.obj_body]
+    contacts = []
+    for i in range(d.ncon):
+        g1, g2 = d.contact.geom[i]
+        if scene.is_hand_geom[g1] and scene.is_obj_geom[g2]:
+            hg, side = g1, 1.0  # the object is geom2: its surface point is pos + n dist / 2
+        elif scene.is_hand_geom[g2] and scene.is_obj_geom[g1]:
+            hg, side = g2, -1.0
+        else:
+            continue
+        n = d.contact.frame[i, :3]
+        surf = d.contact.pos[i] + side * 0.5 * d.contact.dist[i] * n  # MuJoCo's pos is mid-penetration
+        link = m.body(m.geom_bodyid[hg]).name.split("/", 1)[1]
+        contacts.append((link, rot.T @ (surf - pos)))
+    q = d.qpos[scene.close_qadr].copy()
+    return contacts, q, float(np.linalg.norm(d.xpos[scene.palm_body] - palm0)), float(np.linalg.norm(d.xpos[scene.obj_body] - obj0)), err
+
+
+def compare(k, names, modes):
+    """Kinematic (autograsp) vs dynamic (the simulator's closing) contacts of the same grasps."""
     from grasplab.sim import GoinsProtocol, Scene
     from grasplab.sim.trial import _Runner
 
     hand = barrett_hand()
     proto = GoinsProtocol(gravity=(0.0, 0.0, 0.0))
-    dists, dq, n_used = [], [], 0
-    for name in ("soda_can", "water_bottle"):
+    fingers = [f for f, _ in hand.fingers]
+    print(f"compare: {k} grasps per object on {len(names)} objects, {load()}")
+    closed = []
+    for name in names:
         obj = builtin_object(name)
         ag = AutoGrasper(hand, obj)
-        scene = Scene(hand, obj)
-        gs = grasp_set(obj, ag, 4 * k, np.random.default_rng(1))
-        for g, r in zip(gs, ag.close_many(gs)):
-            if n_used >= 2 * k * (1 + (name == "water_bottle")) or len(r.fingers_in_contact) < 2:
-                continue
-            jv = hand.joint_values(g.spread, g.preshape)
-            spread_ctrl = np.array([jv.get(s.joint, 0.0) for s in hand.spread])
-            scene.model.opt.gravity[:] = 0.0
-            scene.place(obj.rest_pos, obj.rest_quat, g.position, g.quaternion, jv, spread_ctrl, mass_scale=1e4)
-            runner = _Runner(scene, proto)
-            runner.close()
-            m, d = scene.model, scene.data
-            mrk = r.merged()
-            for i in range(d.ncon):
-                g1, g2 = d.contact.geom[i]
-                hg = g1 if scene.is_hand_geom[g1] else g2
-                if not ((scene.is_hand_geom[g1] and scene.is_obj_geom[g2]) or (scene.is_hand_geom[g2] and scene.is_obj_geom[g1])):
+        gs = grasp_set(obj, ag, k, np.random.default_rng(1))
+        closed.append((name, obj, [(g, r) for g, r in zip(gs, ag.close_many(gs)) if r.feasible]))
+    for mode in modes:
+        dist, dist_f = [], {f: [] for f in fingers}
+        dq_all, dq_touch = [], []
+        both = kin_only = dyn_only = errors = used = 0
+        palm, objm = [], []
+        for name, obj, pairs in closed:
+            scene = Scene(hand, obj)
+            for g, r in pairs:
+                contacts, q, dp, do, err = _dynamic_close(scene, _Runner, proto, obj, g, hand, mode)
+                dq = np.abs(q - r.joint_values)
+                dq_all.append(dq)
+                if err:
+                    errors += 1
                     continue
-                link = m.body(m.geom_bodyid[hg]).name.split("/", 1)[1]
-                mine = [p for p, l in zip(mrk.points, mrk.links) if l == link]
-                if mine:
-                    dists.append(np.min(np.linalg.norm(np.array(mine) - d.contact.pos[i], axis=1)))
-            dq.append(np.abs(d.qpos[scene.close_qadr] - r.joint_values))
-            n_used += 1
-    dq = np.array(dq)
-    print(f"kinematic vs dynamic closing, {n_used} grasps (soda can, water bottle), {len(dists)} dynamic contacts "
-          f"matched by link: mean contact distance {np.mean(dists) * 1000:.1f} mm (median {np.median(dists) * 1000:.1f}, "
-          f"max {np.max(dists) * 1000:.1f}); mean |dq| proximal {np.degrees(dq[:, 0::2].mean()):.1f} deg, "
-          f"distal {np.degrees(dq[:, 1::2].mean()):.1f} deg; {load()}")
+                if len(r.fingers_in_contact) < 2:
+                    continue
+                used += 1
+                dq_touch.append(dq)
+                palm.append(dp)
+                objm.append(do)
+                kin = r.merged()
+                kl = {}
+                for p, link in zip(kin.points, kin.links):
+                    kl.setdefault(link, []).append(p)
+                dl = {}
+                for link, p in contacts:
+                    dl.setdefault(link, []).append(p)
+                for link in set(kl) | set(dl):
+                    if link in kl and link in dl:
+                        both += 1
+                        near = [float(np.min(np.linalg.norm(np.array(kl[link]) - p, axis=1))) for p in dl[link]]
+                        dist += near
+                        f = hand.finger_of(link)
+                        if f in dist_f:
+                            dist_f[f] += near
+                    elif link in kl:
+                        kin_only += 1
+                    else:
+                        dyn_only += 1
+        dq_t = np.degrees(np.array(dq_touch)).reshape(-1, len(hand.closing))
+        dq_a = np.degrees(np.array(dq_all)).reshape(-1, len(hand.closing))
+        mm = np.array(dist) * 1e3
+        print(f"\n[{mode}] {MODES[mode]}: {used} grasps with >= 2 fingers touching kinematically "
+              f"({len(dq_a)} feasible grasps, {errors} stopped by the simulator's health check); {load()}")
+        print(f"  contact distance, each dynamic contact to the nearest kinematic one of its link [mm]: {_stats(mm)}")
+        for f in fingers:
+            print(f"    {f}: {_stats(np.array(dist_f[f]) * 1e3)}")
+        print(f"  links touching in both {both}, only kinematically {kin_only}, only dynamically {dyn_only}")
+        for j, c in enumerate(hand.closing):
+            print(f"  |dq| {c.joint} [deg]: touching grasps {_stats(dq_t[:, j])}; all feasible {_stats(dq_a[:, j])}")
+        prox = [j for j, c in enumerate(hand.closing) if c.joint.endswith("prox")]
+        dist_j = [j for j, c in enumerate(hand.closing) if c.joint.endswith("dist")]
+        print(f"  |dq| proximal [deg]: {_stats(dq_t[:, prox].ravel())}; distal: {_stats(dq_t[:, dist_j].ravel())}")
+        print(f"  palm moved [mm]: {_stats(np.array(palm) * 1e3)}; object moved [mm]: {_stats(np.array(objm) * 1e3)}")
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--grasps", type=int, default=200)
-    ap.add_argument("--compare", type=int, default=5)
+    ap.add_argument("--compare", type=int, default=5, help="grasps per object for kinematic vs dynamic (0: skip)")
+    ap.add_argument("--objects", default=",".join(BUILTIN_OBJECTS), help="objects for the comparison")
+    ap.add_argument("--modes", default="free,pinned,rigid", help=f"comparison modes among {', '.join(MODES)}")
+    ap.add_argument("--no-throughput", action="store_true")
     a = ap.parse_args()
-    throughput(a.grasps)
+    if not a.no_throughput:
+        throughput(a.grasps)
     if a.compare:
-        compare(a.compare)
+        compare(a.compare, a.objects.split(","), a.modes.split(","))

@@ -79,3 +79,31 @@ def test_rigid_motion_of_the_whole_scene_moves_the_contacts_along():
     assert ma.links == mb.links
     assert np.allclose(ma.points @ rot.T + t, mb.points, atol=5e-4)
     assert np.allclose(ma.normals @ rot.T, mb.normals, atol=2e-2)
+
+
+def test_a_joint_stops_only_where_its_motion_pushes_a_touching_link_into_the_object(can_grasper):
+    # The simulator drives every closing joint with its own velocity servo: a joint stalls when
+    # the object blocks it, i.e. when turning it would move a touching point of a link it moves
+    # into the object (v . n > 0, n the contact normal into the object). Autograsp's rule (a
+    # touching link stops the joints that move it; proximal touch: the distal closes on) must
+    # stop joints only in that situation, or the two closings part ways.
+    top = quat_from_axis_angle([1, 0, 0], np.pi)
+    side = [Grasp(f"s{i}", "soda_can", [-0.054 - 0.004 * i, 0.003 * (i % 3 - 1), 0.055 + 0.005 * i], SIDE,
+                  spread=0.17 * i) for i in range(4)]  # proximal links touch, distal joints close on
+    above = [Grasp(f"t{i}", "soda_can", [0.0, 0.0, z], top, spread=s)
+             for i, (z, s) in enumerate([(0.262, 2.47), (0.25, 1.0), (0.24, 0.5)])]  # fingertips on the rim
+    gs = side + above
+    checked = 0
+    for g in gs:
+        r = can_grasper.close_grasp(g)
+        if r.table_links or not r.stalled.any():
+            continue
+        d = can_grasper.data
+        for j in np.flatnonzero(r.stalled):
+            jid = can_grasper.jnt[0, j]
+            moved = {can_grasper.geom_link[gi] for gi in np.flatnonzero(can_grasper.S[j])}
+            into = [float(np.cross(d.xaxis[jid], p - d.xanchor[jid]) @ n)
+                    for p, n, link in zip(r.points, r.normals, r.links) if link in moved]
+            assert into and max(into) > 0, f"{g.grasp_id}: {r.joint_names[j]} stopped but is not blocked"
+            checked += 1
+    assert checked >= 20  # 12 proximal stops (side) + 18 whole-finger stops (above)
