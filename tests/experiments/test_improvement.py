@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from grasplab.cli import main
+from grasplab.errors import SearchError
 from grasplab.experiments.grasp_metrics import compute_grasp_metrics
 from grasplab.experiments.improvement import GraspScorer, improvement_study, pc_map, run_improve, select_seeds
 from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
@@ -16,7 +17,7 @@ from grasplab.hands import Grasp, barrett_hand, read_grasps, write_grasps
 from grasplab.learn.model_io import FittedModel, save_model
 from grasplab.learn.pipeline import PipelineSpec, make_pipeline
 from grasplab.metrics import METRIC_NAMES
-from grasplab.search import SearchSettings, improve_grasp
+from grasplab.search import Objective, SearchSettings, improve_grasp
 
 SIDE = quat_from_axis_angle([0, 1, 0], np.pi / 2)
 
@@ -59,17 +60,32 @@ def test_scorer_discards_infeasible_and_contactless_grasps(setup):
 
 
 def test_search_on_real_grasps_moves_toward_the_known_good_region(setup):
-    seeds = [_low(setup, k) for k in range(3)]
-    res = [improve_grasp(s, setup["scorer"], "alg1", settings=SearchSettings(budget=400), rng=0) for s in seeds]
-    assert all(r.evaluations <= 400 and r.improved for r in res)
-    assert sum(r.stop_reason == "target" and r.score >= 0.8 for r in res) >= 2, [r.score for r in res]
-    # the model's good region is a large enclosed volume: the best grasps enclose more
+    """A real pipeline on one metric, fitted with 'good' = enclosed volume above the median: its
+    good region is known (large ``volume_enclosed``), and the search must climb toward it. The
+    LCB objective is used because this 40-row GP reverts to P = 0.47 at zero enclosed volume,
+    where it has no data; maximising the mean, one of these three searches was lured there."""
+    ok = setup["table"][setup["table"].metrics_reason == ""]
+    y = (ok.volume_enclosed > ok.volume_enclosed.median()).astype(int).to_numpy()
+    pipe = make_pipeline(PipelineSpec(select="all")).fit(ok[["volume_enclosed"]].to_numpy(), y)
+    model = FittedModel(pipe, ("volume_enclosed",), 0.5, 0.05, 0.8)
+    scorer = GraspScorer(model, setup["hand"], setup["obj"], grasper=setup["scorer"].grasper)
+    prob = scorer(setup["grasps"]).prob
+    seeds = [setup["grasps"][int(i)] for i in np.argsort(prob)[:3]]
+    lcb = SearchSettings(budget=400, objective=Objective("lcb", 1.0))
+    res = [improve_grasp(s, scorer, "alg1", settings=lcb, rng=0) for s in seeds]
+    assert all(r.evaluations <= 400 and r.improved and r.score > r.seed_score + 0.2 for r in res), \
+        [(r.seed_score, r.score) for r in res]
+    assert sum(r.stop_reason == "target" for r in res) >= 2
     t = compute_grasp_metrics(seeds + [r.best for r in res], setup["hand"], setup["obj"])
     assert (t.metrics_reason == "").all()
-    assert t.volume_enclosed.iloc[3:].mean() > t.volume_enclosed.iloc[:3].mean()
+    v = t.volume_enclosed.to_numpy()
+    assert (v[3:] > v[:3]).all(), v
     # what is returned is feasible by the sampler's rule
-    assert (setup["scorer"].grasper.clearance([r.best for r in res]) >= SAMPLER_SETTINGS["min_clearance_m"]).all()
-    m = pc_map(setup["model"], res[0], n=12)
+    assert (scorer.grasper.clearance([r.best for r in res]) >= SAMPLER_SETTINGS["min_clearance_m"]).all()
+    m = pc_map(model, res[0], n=12)
+    assert m is None  # a one-dimensional model has no PC1-PC2 map
+    res2 = improve_grasp(seeds[0], setup["scorer"], "alg1", settings=SearchSettings(budget=200), rng=0)
+    m = pc_map(setup["model"], res2, n=12)
     assert m["prob"].shape == (12, 12) and m["path_xy"].shape[1] == 2 and (m["std"] >= 0).all()
 
 
@@ -111,18 +127,23 @@ def test_run_improve_and_the_cli_write_their_files(setup, tmp_path):
 
 def test_tiny_table5_study(setup, tmp_path):
     objects = {"soda_can": setup["obj"]}
-    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path, methods=("alg1", "cem"),
-                            n_seeds=2, budget=41, trials=2, workers=1, render=False)
-    assert set(out) == {"alg1", "cem"}
+    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+                            methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
+    assert set(out) == {"alg1", "cem+lcb"}
     for e in out.values():
         assert e["n"] == 2 and 0 <= e["improved"] <= 2
         assert e["score_before"] < 0.8 and e["score_after"] >= e["score_before"]
         for k in ("success_before", "success_after"):
             assert 0.0 <= e[k] <= 1.0
         assert len(e["success_before_ci95"]) == 2 and set(e["per_object"]) == {"soda_can"}
-    assert out["alg1"]["score_before"] == out["cem"]["score_before"]  # the same seeds
-    assert out["alg1"]["success_before"] == out["cem"]["success_before"]
+    assert out["alg1"]["score_before"] == out["cem+lcb"]["score_before"]  # the same seeds
+    assert out["alg1"]["success_before"] == out["cem+lcb"]["success_before"]
+    assert set(pd.read_csv(tmp_path / "paths.csv").method) == {"alg1", "cem+lcb"}
     doc = json.loads((tmp_path / "improvement.json").read_text())
     assert doc["improvement"] == json.loads(json.dumps(out)) and len(doc["per_seed"]) == 4
     assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
     assert len(read_grasps(tmp_path / "seeds.csv")) == 2
+    with pytest.raises(SearchError, match="valid: alg1, cmaes, cem"):
+        improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
+    with pytest.raises(SearchError, match="no model of them"):
+        improvement_study(setup["model"], setup["grasps"], {}, setup["hand"], tmp_path / "y")

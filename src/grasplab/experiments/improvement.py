@@ -140,17 +140,21 @@ class GraspScorer:
 # ----------------------------------------------------------------------------- records and maps
 
 
-def path_table(results: Sequence[SearchResult]) -> pd.DataFrame:
+def path_table(results: Sequence[SearchResult], labels: Sequence[str] | None = None) -> pd.DataFrame:
     """One row per round of every search: the path CSV of ``grasplab improve``.
+
+    ``labels`` (one per result) replace the method column (e.g. "cmaes+lcb"); default the
+    result's method.
 
     Columns: seed_id, method, round, evaluations, n_candidates, n_valid, score, latent_std,
     objective, round_best, and the best-so-far grasp (x, y, z [m], qw, qx, qy, qz, spread [rad]).
     """
     rows = []
-    for r in results:
+    labels = list(labels) if labels is not None else [r.method for r in results]
+    for r, label in zip(results, labels):
         for s in r.path:
             g = s.best
-            row = {"seed_id": r.seed.id, "method": r.method, "round": s.round, "evaluations": s.evaluations,
+            row = {"seed_id": r.seed.id, "method": label, "round": s.round, "evaluations": s.evaluations,
                    "n_candidates": s.n_candidates, "n_valid": s.n_valid, "score": s.score, "latent_std": s.std,
                    "objective": s.objective, "round_best": s.round_best}
             for c in _POSE_COLUMNS:
@@ -221,6 +225,20 @@ def _render_pair(hand: Hand, obj: ObjectModel, before: Grasp, after: Grasp, fold
 
 
 # ----------------------------------------------------------------------------- the Table 5 study
+
+
+def _parse_method(key: str, objective: Objective) -> tuple[str, Objective]:
+    """"cmaes" → (cmaes, ``objective``); "cmaes+lcb" → (cmaes, the LCB: ``objective`` if it is
+    one, else k = 1); "cmaes+mean" → (cmaes, the mean)."""
+    name, _, kind = str(key).partition("+")
+    if name not in METHODS or kind not in ("", "lcb", "mean"):
+        raise SearchError(f"unknown search method {key!r}; valid: {', '.join(METHODS)}, each optionally with "
+                          "'+lcb' or '+mean' (e.g. 'cmaes+lcb')")
+    if kind == "lcb":
+        return name, objective if objective.kind == "lcb" else Objective("lcb", 1.0)
+    if kind == "mean":
+        return name, Objective("mean")
+    return name, objective
 
 
 def select_seeds(scores: pd.DataFrame, n: int, target: float, rng: np.random.Generator) -> pd.DataFrame:
@@ -320,7 +338,9 @@ def improvement_study(
         objects: object name -> model.
         hand: the hand.
         out_dir: folder of the study (created).
-        methods: search methods, each run on the same seeds with the same budget.
+        methods: search methods, each run on the same seeds with the same budget: "alg1",
+            "cmaes", "cem", each optionally with "+lcb" (the LCB objective: ``objective`` if it
+            is an LCB, else k = 1) or "+mean"; the keys of the returned dict.
         n_seeds: seed grasps (paper: 32).
         target: P(good) target of the searches, and the bound under which seeds are chosen.
         budget: candidate evaluations per search (the seed's included).
@@ -349,9 +369,7 @@ def improvement_study(
     t_start = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for m in methods:
-        if m not in METHODS:
-            raise SearchError(f"unknown search method {m!r}; valid: {', '.join(METHODS)}")
+    plan = {m: _parse_method(m, objective) for m in methods}
     missing = sorted({g.object for g in grasps} - set(objects))
     if missing:
         raise SearchError(f"improvement_study: grasps of objects {missing} but no model of them; "
@@ -359,6 +377,8 @@ def improvement_study(
     pert = perturbation if perturbation is not None else Perturbation.for_hand(hand)
     settings = SearchSettings(target=target, budget=budget, objective=objective)
     names = sorted({g.object for g in grasps})
+    if not names:
+        raise SearchError("improvement_study: no grasps given")
     scorers = {o: GraspScorer(model, hand, objects[o]) for o in names}
     by_id = {g.id: g for g in grasps}
     rows = []
@@ -378,13 +398,15 @@ def improvement_study(
     seconds: dict[str, float] = {}
     for mi, m in enumerate(methods):
         t0 = time.perf_counter()
+        name, obj_m = plan[m]
+        settings_m = replace(settings, objective=obj_m)
         for k, s in enumerate(seeds):
-            results[m].append(improve_grasp(s, scorers[s.object], m, settings=settings, perturbation=pert,
+            results[m].append(improve_grasp(s, scorers[s.object], name, settings=settings_m, perturbation=pert,
                                             rng=np.random.default_rng([seed, k])))
             if progress is not None:
                 progress("improvement: search", mi * len(seeds) + k + 1, total)
         seconds[m] = time.perf_counter() - t0
-    path_table([r for m in methods for r in results[m]]).to_csv(out / "paths.csv", index=False, float_format="%.10g")
+    path_table([r for m in methods for r in results[m]], [m for m in methods for _ in results[m]]).to_csv(out / "paths.csv", index=False, float_format="%.10g")
     improved = {m: [replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results[m]]
                 for m in methods}
     for m in methods:
