@@ -32,6 +32,8 @@ import json
 import os
 import time
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_all_start_methods, get_context
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +61,9 @@ QUICK = {"grasps_per_object": 12, "trials": 5, "repeats": 10, "curve_repeats": 5
 
 Progress = Callable[[str, int, int], None]
 
+_MP = get_context("fork" if "fork" in get_all_start_methods() else "spawn")
+"""Start method of the sampling pool: fork where there is one, as the trial runner does."""
+
 
 def _counts(objects, grasps: int | None, quick: bool) -> dict[str, int]:
     """Grasps per object: Fig. 2's counts, scaled so they sum to ``grasps``, or QUICK's."""
@@ -76,6 +81,33 @@ def _frame_to_grasps(df: pd.DataFrame) -> list[Grasp]:
                   quaternion=[r["qw"], r["qx"], r["qy"], r["qz"]], spread=float(r["spread"]),
                   preshape=_parse_preshape(r.get("preshape"), f"grasp {r['grasp_id']}"))
             for r in df.to_dict("records")]
+
+
+def _sample_object(job: tuple[str, int, int]) -> list[dict]:
+    """Rows of ``n`` sampled grasps of one built-in object (a process-pool job)."""
+    name, n, seed = job
+    return [g.to_row() for g in sample_grasps(builtin_object(name), barrett_hand(), n, seed=seed)]
+
+
+def _sample_all(objects: tuple[str, ...], counts: dict[str, int], seed: int, workers: int,
+                progress: Progress | None) -> list[dict]:
+    """Every object's grasps (object i drawn with seed ``seed + 1000 i``), ``workers`` objects at a
+    time; the rows do not depend on ``workers``."""
+    jobs = [(o, counts[o], seed + 1000 * i) for i, o in enumerate(objects)]
+    done: dict[str, list[dict]] = {}
+    if workers <= 1 or len(jobs) == 1:
+        for k, job in enumerate(jobs):
+            done[job[0]] = _sample_object(job)
+            if progress is not None:
+                progress("sample", k + 1, len(jobs))
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=_MP) as pool:
+            futures = {pool.submit(_sample_object, job): job[0] for job in jobs}
+            for k, fut in enumerate(as_completed(futures)):
+                done[futures[fut]] = fut.result()
+                if progress is not None:
+                    progress("sample", k + 1, len(jobs))
+    return [row for o in objects for row in done[o]]
 
 
 def _atomic_write(path: Path, write: Callable[[Path], object]) -> None:
@@ -222,12 +254,7 @@ def reproduce_goins(
         if design is not None:
             rows = [g.to_row() for g in design if g.object in counts]
         else:
-            rows = []
-            for i, o in enumerate(objects):
-                for g in sample_grasps(models[o], hand, counts[o], seed=seed + 1000 * i):
-                    rows.append(g.to_row())
-                if progress is not None:
-                    progress("sample", i + 1, len(objects))
+            rows = _sample_all(objects, counts, seed, workers, progress)
         gdf = pd.DataFrame(rows, columns=list(GRASP_COLUMNS))
         _atomic_write(gpath, lambda t: gdf.to_parquet(t, index=False))
     timings["sample"] = round(time.perf_counter() - t0, 3)

@@ -102,6 +102,55 @@ def _draw_line(obj: ObjectModel, rng: np.random.Generator, up: np.ndarray, mesh:
     return aim, _tilt(-up, _S["top_cone_deg"], rng), "top"
 
 
+_COARSE = 4
+"""The walk-in first tests every 4th grid point (16 mm apart)."""
+_SLACK_M = 0.002
+"""Extra distance [m] a coarse point must keep to vouch for the fine points after it."""
+
+
+def _walk_in(ag: AutoGrasper, aim: np.ndarray, a: np.ndarray, q: np.ndarray, spread: float, preshape,
+             grid: np.ndarray) -> np.ndarray | None:
+    """Palm position where the hand, moved in along ``a`` toward ``aim`` over ``grid`` (distances
+    from ``aim``, descending, 4 mm apart), would first touch the object or the table, to 0.5 mm.
+
+    None if the hand is blocked at the first grid point or never touches. The first blocked grid
+    point is found coarse to fine: a coarse point whose clearance exceeds the coarse spacing
+    (plus the clearance rule and a slack) vouches for the fine points up to the next one, since
+    moving the hand by ``t`` along ``a`` changes its clearance by at most ``t``; only after the
+    first coarse point without that margin are fine points tested (``ag.params.margin``, the cap
+    of the clearance, is larger than the spacing needed).
+    """
+    def clear_at(ds):
+        return ag.clearance([(aim - d * a, q, spread, preshape) for d in ds])
+
+    step = float(grid[0] - grid[1])
+    need = _COARSE * step + _S["min_clearance_m"] + _SLACK_M
+    coarse = clear_at(grid[::_COARSE])
+    if coarse[0] < _S["min_clearance_m"]:
+        return None
+    danger = np.flatnonzero(coarse < need)
+    if danger.size == 0:
+        return None  # clear all the way in: never touching
+    start = int(danger[0]) * _COARSE
+    for lo in range(start, grid.size, ag.batch):
+        fine = clear_at(grid[lo:lo + ag.batch]) >= _S["min_clearance_m"]
+        if not fine.all():
+            k = lo + int(np.argmin(fine))  # first blocked grid point
+            break
+    else:
+        return None
+    if k == 0:
+        return None
+    far, near = grid[k - 1], grid[k]
+    sub = np.linspace(far, near, 9)[1:-1]  # 0.5 mm apart
+    ok = clear_at(sub) >= _S["min_clearance_m"]
+    if not ok.all():
+        far = ([far] + list(sub))[int(np.argmin(ok))]  # the last clear point before the first blocked
+    else:
+        far = sub[-1]
+    return aim - far * a
+
+
 def sample_grasps(obj: ObjectModel, hand: Hand, n: int, *, seed: int, max_tries: int | None = None,
                   grasper: AutoGrasper | None = None) -> list[Grasp]:
     """``n`` varied grasps of ``obj`` whose open preshapes are collision-free.
@@ -150,23 +199,15 @@ def sample_grasps(obj: ObjectModel, hand: Hand, n: int, *, seed: int, max_tries:
         power = rng.uniform() < _S["p_power"]
         rng_so = _S["power_standoff_m"] if power else _S["precision_standoff_m"]
         standoff = float(rng.uniform(*rng_so))
-        # walk in along the approach: the open hand stops where it would first touch
-        clear = ag.clearance([(aim - d * a, q, spread, None) for d in grid]) >= _S["min_clearance_m"]
-        if not clear[0] or clear.all():
+        pos = _walk_in(ag, aim, a, q, spread, None, grid)
+        if pos is None:
             continue  # blocked from the start (e.g. under the table) or never touching
-        k = int(np.argmin(clear))  # first blocked grid point
-        far, near = grid[k - 1], grid[k]
-        while far - near > 5e-4:  # bisect the first touch
-            mid = 0.5 * (far + near)
-            if ag.clearance([(aim - mid * a, q, spread, None)])[0] >= _S["min_clearance_m"]:
-                far = mid
-            else:
-                near = mid
-        pos = aim - (far + standoff) * a
+        reach = _S["power_palm_reach_m"] if power else _S["precision_palm_reach_m"]
+        pos = pos - standoff * a
+        gap = float(tree.query(pos)[0])
         if ag.clearance([(pos, q, spread, None)])[0] < _S["min_clearance_m"]:
             continue
-        gap = float(tree.query(pos)[0])
-        if gap > (_S["power_palm_reach_m"] if power else _S["precision_palm_reach_m"]):
+        if gap > reach:
             far_ones.append((gap, len(far_ones), pos, q, spread))  # fingertips met it first: a fallback
             continue
         out.append((pos, q, spread))
