@@ -19,7 +19,8 @@ to a tight tolerance, so the result equals GPML's converged EP.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve, solve_triangular
+from scipy.linalg import solve_triangular
+from scipy.linalg.blas import dtrsv
 from scipy.linalg.lapack import dpotrf, dpotri, dtrtri
 
 from grasplab.errors import LearnError
@@ -178,6 +179,12 @@ def _factor(sqrt_w: np.ndarray, K: np.ndarray, out: np.ndarray | None = None) ->
     return L
 
 
+def _solve_b(chol: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """B⁻¹ v (n,) from the lower factor, by two BLAS triangular solves (trsv): a quarter of the
+    time of scipy's cho_solve, whose LAPACK potrs takes the matrix path even for one vector."""
+    return dtrsv(chol, dtrsv(chol, v, lower=1), lower=1, trans=1)
+
+
 def _b_inverse(chol: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
     """B⁻¹ (n, n, symmetric) from the lower Cholesky factor of B, by LAPACK potri (n³/3 flops).
 
@@ -285,7 +292,7 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
         sw = np.sqrt(w)
         L = _factor(sw, K, out)
         b = w * (f_start - mean) + d1
-        a_n = b - sw * cho_solve((L, True), sw * (K @ b), check_finite=False)
+        a_n = b - sw * _solve_b(L, sw * (K @ b))
         f_n = K @ a_n + mean
         psi_n = _laplace_psi(a_n, f_n, mean, k, m, lik)
         if psi_n < psi:
@@ -297,7 +304,7 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
         sw = np.sqrt(w)
         L = _factor(sw, K, out)
         b = w * (f - mean) + d1
-        da = b - sw * cho_solve((L, True), sw * (K @ b), check_finite=False) - a
+        da = b - sw * _solve_b(L, sw * (K @ b)) - a
         Kda = K @ da
         # The gradient of Ψ in f is a − ∇log p and the Newton step in f is K da, so the step
         # would gain ½ (∇log p − a)ᵀ K da. Stopping on that before stepping leaves the factor
@@ -367,7 +374,7 @@ def _ep_state(K, mean, y, lik, tau, nu, ws=None):
     sigma_diag = _posterior_diag(K, L, sw, b_inv)
     nu_g = nu - tau * mean  # sites on g = f − m, whose prior mean is zero
     Knu = K @ nu_g
-    mu_g = Knu - K @ (sw * cho_solve((L, True), sw * Knu, check_finite=False))
+    mu_g = Knu - K @ (sw * _solve_b(L, sw * Knu))
     tau_c = 1.0 / sigma_diag - tau
     nu_c = mu_g / sigma_diag - nu_g  # cavity natural mean, g-space
     if np.any(tau_c <= 0):
@@ -436,7 +443,7 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500, ws=None) -> Poster
         if sweep > 50 and damping > 0.5:
             damping = 0.5  # slow oscillation between two states: damped sweeps settle it
     sw, L, nu_g, _, _, _, _, nlml = state
-    alpha = nu_g - sw * cho_solve((L, True), sw * (K @ nu_g), check_finite=False)
+    alpha = nu_g - sw * _solve_b(L, sw * (K @ nu_g))
     return Posterior(alpha=alpha, sqrt_w=sw, chol=L, nlml=nlml, warm=(tau, nu), iterations=sweep)
 
 
