@@ -38,6 +38,7 @@ from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand, write_grasps
 from grasplab.learn.model_io import FittedModel
 from grasplab.metrics import METRIC_NAMES, MetricsConfig
+from grasplab.report import HtmlReport, figures
 from grasplab.search import (
     METHODS,
     Evaluation,
@@ -201,8 +202,6 @@ def pc_map(model: FittedModel, result: SearchResult, n: int = 60) -> dict | None
 
 
 def _fig4(model: FittedModel, result: SearchResult, path: Path, target: float) -> Path | None:
-    from grasplab.report import figures
-
     m = pc_map(model, result)
     if m is None:
         return None
@@ -468,8 +467,6 @@ def improvement_study(
 
 
 def _study_report(doc: dict, figs: dict, pairs: list, path: Path) -> Path:
-    from grasplab.report import HtmlReport, figures
-
     s = doc["settings"]
     rep = HtmlReport("GP-guided grasp improvement (goins-2016 Table 5)",
                      f"{s['n_chosen']} seed grasps below P(good) {s['target']}, budget {s['budget']} candidate "
@@ -561,8 +558,6 @@ def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: Ob
 
 
 def _improve_report(model, results, out: Path, target: float, max_figures: int) -> Path:
-    from grasplab.report import HtmlReport
-
     r0 = results[0]
     rep = HtmlReport(f"grasplab improve: {len(results)} grasps of {r0.seed.object}",
                      f"method {r0.method}, target P(good) {target}")
