@@ -41,7 +41,8 @@ import numpy as np
 
 __all__ = ["three_cone_quality", "MAX_CONDITION", "TIE"]
 
-#: Largest condition number of B accepted (relative error of the result about cond * 1e-16).
+#: Largest condition number of B (columns normalised) accepted, bounded through the Hadamard
+#: ratio; the relative error of the result is about cond * 1e-16.
 MAX_CONDITION = 1e6
 #: Relative margin below which an inequality counts as a tie (general position not certain).
 TIE = 1e-9
@@ -108,12 +109,15 @@ def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, floa
     c = (2.0 / e) * np.einsum("j,ijd->id", sin_t, cones)
     basis = np.stack([b, c], axis=1).reshape(6, 6).T  # columns b_0 c_0 b_1 c_1 b_2 c_2
     g = a.mean(axis=0)
-    if not np.all(np.isfinite(basis)) or np.linalg.cond(basis) > MAX_CONDITION:
+    # Hadamard ratio |det B| / prod |b_k|: with unit columns every singular value is <= sqrt 6,
+    # so sigma_min >= ratio / 6^2.5 and cond(B, columns normalised) <= 216 / ratio.
+    det_basis = abs(float(np.linalg.det(basis)))
+    norms = float(np.prod(np.sqrt(np.einsum("dk,dk->k", basis, basis))))
+    if not (np.isfinite(det_basis) and norms > 0 and det_basis >= (216.0 / MAX_CONDITION) * norms):
         return None
     sol = np.linalg.solve(basis, np.column_stack([(a - g).T, g]))  # (6, 4)
     alpha = np.ascontiguousarray(sol[:, :3].T).reshape(3, 3, 2)  # alpha[i, k]: polygon i's offset in block k
     gamma = sol[:, 3]  # B^-1 g: the origin sits at -gamma in x coordinates
-    det_basis = abs(float(np.linalg.det(basis)))
 
     apothem = np.cos(np.pi / e)
     side = 2.0 * np.sin(np.pi / e)
@@ -121,14 +125,15 @@ def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, floa
     q = np.einsum("jc,ikc->ikj", nu, alpha)  # q[i, k, j] = nu_j . alpha_i^(k)
     reach = 1.0 + float(np.max(np.linalg.norm(alpha.reshape(3, 6), axis=1)))
 
-    # EEE: edges (j0, j1, j2); G[i, k] = q[i, k, j_k] + apothem * delta_ik, G lambda = 1
-    gm = np.empty((jj.shape[1], 3, 3))
-    for k in range(3):
-        gm[:, :, k] = q[:, k, jj[k]].T
-        gm[:, k, k] += apothem
-    cof = np.stack([_cross(gm[:, 1], gm[:, 2]), _cross(gm[:, 2], gm[:, 0]), _cross(gm[:, 0], gm[:, 1])], axis=1)
-    det = np.einsum("kc,kc->k", gm[:, 0], cof[:, 0])
-    lam_num = cof.sum(axis=1)  # adj(G) @ 1 = det * lambda
+    # EEE: edges (j0, j1, j2); G[i, k] = q[i, k, j_k] + apothem * delta_ik, G lambda = 1. Entry
+    # (i, k) varies with j_k only, so each is an (e,) vector broadcast along axis k of (e, e, e).
+    shape = [(e, 1, 1), (1, e, 1), (1, 1, e)]
+    gm = [[(q[i, k] + (apothem if i == k else 0.0)).reshape(shape[k]) for k in range(3)] for i in range(3)]
+    c0 = [gm[1][(k + 1) % 3] * gm[2][(k + 2) % 3] - gm[1][(k + 2) % 3] * gm[2][(k + 1) % 3] for k in range(3)]
+    c1 = [gm[2][(k + 1) % 3] * gm[0][(k + 2) % 3] - gm[2][(k + 2) % 3] * gm[0][(k + 1) % 3] for k in range(3)]
+    c2 = [gm[0][(k + 1) % 3] * gm[1][(k + 2) % 3] - gm[0][(k + 2) % 3] * gm[1][(k + 1) % 3] for k in range(3)]
+    det = (gm[0][0] * c0[0] + gm[0][1] * c0[1] + gm[0][2] * c0[2]).ravel()
+    lam_num = np.stack([np.broadcast_to(c0[k] + c1[k] + c2[k], (e, e, e)).ravel() for k in range(3)], axis=1)  # det * lambda
     scale = np.max(np.abs(lam_num), axis=1)
     rel = lam_num / np.where(scale > 0, scale, 1.0)[:, None]
     # A (near-)singular G whose adj(G) 1 is not of mixed sign might be a facet whose plane is
