@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml constraints.txt
 	touch $(STAMP)
 
 demo: venv
-	$(BIN)/grasplab demo --out out/demo
+	$(BIN)/grasplab reproduce goins --quick --resume --out out/demo
 
 test: venv
 	$(BIN)/python -m pytest -q -n 2

@@ -477,7 +477,8 @@ def reproduce_goins_cmd(quick, seed, grasps, grasps_file, grasps_units, trials, 
     for v in summary["verdicts"]:
         t.add_row(v["claim"], {True: "yes", False: "no", None: "n/a"}[v["holds"]], v["evidence"])
     out_console.print(t)
-    out_console.print(f"timings [s]: {summary['timings']}; report: {Path(out) / 'report.html'}")
+    out_console.print(f"timings [s]: {summary['timings']}; load average at start {summary['machine']['load_at_start']}, "
+                      f"at the report {summary['machine']['load_at_report']}; report: {Path(out) / 'report.html'}")
 
 
 def main(argv=None) -> int:

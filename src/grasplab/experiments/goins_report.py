@@ -428,6 +428,9 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
                                                       if k not in ("sampler", "grasps_per_object", "objects")),
                         "objects": ", ".join(st["objects"]),
                         **{f"time: {k} [s]": v for k, v in summary["timings"].items()},
+                        "CPUs; load average (1, 5, 15 min) at start and at the report":
+                            f"{summary.get('machine', {}).get('cpus')}; {summary.get('machine', {}).get('load_at_start')}"
+                            f" → {summary.get('machine', {}).get('load_at_report')}",
                         "stages reused from an earlier run": ", ".join(summary.get("skipped", [])) or "none"},
                        caption="Settings and time per stage.")
     rep.add_paragraph("Files: grasps.parquet, metrics.parquet, sim/ (one row per trial), experience.csv, analysis/ "

@@ -55,8 +55,9 @@ from grasplab.sim import read_results, simulate
 __all__ = ["QUICK", "reproduce_goins", "verdicts"]
 
 SUMMARY_VERSION = 1
-QUICK = {"grasps_per_object": 12, "trials": 5, "repeats": 10, "curve_repeats": 5}
-"""What ``--quick`` reduces (full: Fig. 2 counts, 10 trials, 100 repeats, 20 curve repeats)."""
+QUICK = {"grasps": 180, "trials": 5, "repeats": 20, "curve_repeats": 5}
+"""What ``--quick`` reduces (full: Fig. 2's 522 grasps, 10 trials, 100 repeats, 20 curve repeats);
+the grasps keep Fig. 2's proportions."""
 
 
 Progress = Callable[[str, int, int], None]
@@ -66,9 +67,9 @@ _MP = get_context("fork" if "fork" in get_all_start_methods() else "spawn")
 
 
 def _counts(objects, grasps: int | None, quick: bool) -> dict[str, int]:
-    """Grasps per object: Fig. 2's counts, scaled so they sum to ``grasps``, or QUICK's."""
+    """Grasps per object: Fig. 2's counts, scaled so they sum to ``grasps`` (quick: QUICK's)."""
     if quick and grasps is None:
-        return {o: QUICK["grasps_per_object"] for o in objects}
+        grasps = QUICK["grasps"]
     base = {o: PAPER_COUNTS.get(PAPER_OBJECT.get(o, o), 58) for o in objects}
     if grasps is None:
         return base
@@ -115,6 +116,15 @@ def _atomic_write(path: Path, write: Callable[[Path], object]) -> None:
     tmp = path.with_name(f".partial-{path.name}")
     write(tmp)
     os.replace(tmp, path)
+
+
+def _load() -> list[float] | None:
+    """The 1-, 5- and 15-minute load averages (None where the platform has none): timings on a
+    shared machine mean little without them."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
 
 
 def _sha256(path: Path) -> str:
@@ -180,7 +190,8 @@ def reproduce_goins(
         curve_repeats: splits per point of the PCA and learning curves (default 20, quick QUICK's).
         workers: processes for the trials and the splits.
         resume: continue a run in ``out_dir``: finished stages are skipped, the trials resume
-            shard by shard (False: a folder that holds a run is an error).
+            shard by shard (False: a folder that holds a run is an error). A folder without a
+            run's ``settings.json`` is started afresh, whatever else it holds.
         objects: built-in object names (default: the nine of the paper; with ``grasps_file``,
             the built-ins it names, in the order they first appear there).
         grasps_file: a grasp table to run instead of sampling (:func:`load_design`); ``grasps``
@@ -196,6 +207,7 @@ def reproduce_goins(
             bad grasps file, ``grasps`` given with ``grasps_file``, or an unknown object.
     """
     out = Path(out_dir)
+    load_start = _load()
     trials = trials if trials is not None else (QUICK["trials"] if quick else 10)
     repeats = repeats if repeats is not None else (QUICK["repeats"] if quick else 100)
     curve_repeats = curve_repeats if curve_repeats is not None else (QUICK["curve_repeats"] if quick else 20)
@@ -235,7 +247,8 @@ def reproduce_goins(
     if settings_file.exists() and not resume:
         raise GraspLabError(f"{str(out)!r} already holds a reproduction; pass resume (--resume) to continue it, "
                             "or use a new folder")
-    if settings_file.exists() and resume:
+    resume = resume and settings_file.exists()  # resuming a folder with no run in it starts afresh
+    if resume:
         old = json.loads(settings_file.read_text())
         new = json.loads(json.dumps(settings))
         if {k: v for k, v in old.items() if k != "workers"} != {k: v for k, v in new.items() if k != "workers"}:
@@ -356,6 +369,7 @@ def reproduce_goins(
     # 6. report (always rebuilt: cheap, and it picks up an improvement.json written since)
     t0 = time.perf_counter()
     summary = {"format_version": SUMMARY_VERSION, "settings": settings, "timings": timings, "skipped": skipped,
+               "machine": {"cpus": os.cpu_count(), "load_at_start": load_start, "load_at_report": _load()},
                "sample": sample, "verdicts": verdicts(analysis),
                "files": {"grasps": gpath.name, "metrics": mpath.name, "trials": "sim/", "experience": epath.name,
                          "analysis": "analysis/", "report": "report.html"}}
