@@ -10,8 +10,8 @@ from grasplab.errors import SimError
 from grasplab.geometry import builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle, quat_mul
 from grasplab.hands import Grasp, barrett_hand, parallel_jaw
-from grasplab.sim import (GoinsProtocol, MoralesProtocol, Scene, ShakeProfile, get_protocol, read_results,
-                          render_grasp, run_trial, scene_xml, simulate, trial_seed)
+from grasplab.sim import (GoinsProtocol, MoralesProtocol, Scene, SceneParams, ShakeProfile, get_protocol,
+                          read_results, render_grasp, replay, run_trial, scene_xml, simulate, summarize, trial_seed)
 
 SIDE = quat_from_axis_angle([0, 1, 0], np.pi / 2)  # approach along +x
 DOWN = quat_from_axis_angle([1, 0, 0], np.pi)  # approach along -z
@@ -91,6 +91,36 @@ def test_instability_is_sim_error_not_failure(can_scene):
     assert rows[0]["outcome"] == "sim_error" and rows[0]["class"] is None
 
 
+def test_deepest_contact_sensor_equals_contact_scan(can_scene):
+    # the health check reads the penetration from a sensor: it must be min(contact.dist) exactly
+    rec = []
+    run_trial(can_scene, can_power(), GoinsProtocol(), 0, 1, record=rec)
+    sc, m, d = can_scene, can_scene.model, can_scene.data
+    sc.restore(rec[0])
+    touching = 0
+    for ctrl, lo, table in rec[1:]:
+        d.ctrl[:] = ctrl
+        m.jnt_range[sc.close_jnt, 0] = lo
+        m.geom_contype[sc.table_geom] = m.geom_conaffinity[sc.table_geom] = table
+        mujoco.mj_step(m, d, nstep=sc.params.control_steps)
+        found, dist = d.sensordata[sc.sensor_deep:sc.sensor_deep + 2]
+        assert (found > 0) == (d.ncon > 0)
+        if d.ncon:
+            touching += 1
+            assert dist == d.contact.dist[:d.ncon].min()
+    assert touching > 100
+
+
+def test_islands_setting_and_replay_identity(can_scene):
+    assert can_scene.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ISLAND
+    isl = Scene(barrett_hand(), builtin_object("soda_can"), SceneParams(islands=True))
+    assert not isl.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ISLAND
+    rec = []
+    row = run_trial(isl, can_power(), GoinsProtocol(), 0, 3, record=rec)
+    end = isl.data.qpos.copy()
+    assert replay(isl, rec) == row["steps"] and np.array_equal(isl.data.qpos, end)
+
+
 def test_morales_classes(can_scene):
     p = MoralesProtocol(trials=3, orientations=(0.0,))
     rows = run(can_scene, can_power(), p, 1)
@@ -150,6 +180,8 @@ def test_resume_after_interrupt_and_process_independence(tmp_path):
     a, b = read_results(tmp_path / "one"), read_results(tmp_path / "cut")
     assert not b.duplicated(["grasp_id", "trial"]).any()
     pd.testing.assert_frame_equal(a, b)
+    # the summary kept while batches finish equals the one read back from the shards
+    assert summarize(tmp_path / "cut", GoinsProtocol(), new_trials=res.new_trials, seconds=res.seconds) == res
 
 
 @pytest.fixture(scope="module")

@@ -219,9 +219,12 @@ def simulate(
         workers = os.cpu_count() or 1
     workers = max(1, min(int(workers), len(batches) or 1))
 
+    tally = _Tally.of(existing)
+
     def finished(rows):
         nonlocal n_done
         _write_shard(rows, out)
+        tally.add(rows)
         n_done += len(rows)
         if progress is not None:
             progress(n_done, total)
@@ -247,25 +250,49 @@ def simulate(
                     if nxt is not None:
                         pending.add(ex.submit(run_batch, hand, obj, scene_params, protocol, seed, nxt))
     seconds = time.perf_counter() - t0
-    return summarize(out, protocol, new_trials=len(todo), seconds=seconds)
+    return tally.summary(out, protocol, new_trials=len(todo), seconds=seconds)
+
+
+class _Tally:
+    """Outcome counts per grasp, kept as batches finish, so that :func:`simulate` need not
+    read its shards back for the summary (that read cost ~70 ms per run of 13 shards, in the
+    parent process, which shares the cores with the workers)."""
+
+    def __init__(self):
+        self.grasps: dict[str, list[int]] = {}  # grasp id -> [successes, failures]
+        self.counts = {o: 0 for o in ("success", "failure", "infeasible", "sim_error")}
+        self.trials = 0
+
+    @classmethod
+    def of(cls, df) -> "_Tally":
+        t = cls()
+        if len(df):
+            t.add(df[["grasp_id", "outcome"]].to_dict("records"))
+        return t
+
+    def add(self, rows) -> None:
+        for r in rows:
+            o = r["outcome"]
+            self.counts[o] = self.counts.get(o, 0) + 1
+            self.trials += 1
+            g = self.grasps.setdefault(str(r["grasp_id"]), [0, 0])
+            if o == "success":
+                g[0] += 1
+            elif o == "failure":
+                g[1] += 1
+
+    def summary(self, out, protocol, new_trials: int, seconds: float) -> SimulationSummary:
+        s, f = self.counts["success"], self.counts["failure"]
+        good = sum(1 for ok, bad in self.grasps.values() if ok + bad and ok / (ok + bad) >= protocol.good_threshold)
+        return SimulationSummary(
+            trials=self.trials, new_trials=int(new_trials), success=s, failure=f,
+            infeasible=self.counts["infeasible"], sim_error=self.counts["sim_error"],
+            success_rate=s / (s + f) if s + f else float("nan"), grasps=len(self.grasps), good_grasps=good,
+            seconds=float(seconds), trials_per_second=new_trials / seconds if seconds > 0 else float("nan"),
+            out=str(out),
+        )
 
 
 def summarize(out, protocol, new_trials: int = 0, seconds: float = 0.0) -> SimulationSummary:
-    """Summary of the rows in a results folder."""
-    df = read_results(out)
-    counts = df["outcome"].value_counts().to_dict() if len(df) else {}
-    s, f = int(counts.get("success", 0)), int(counts.get("failure", 0))
-    good = 0
-    if len(df):
-        ran = df[df["outcome"].isin(["success", "failure"])]
-        if len(ran):
-            rate = ran.groupby("grasp_id")["outcome"].apply(lambda o: float((o == "success").mean()))
-            good = int((rate >= protocol.good_threshold).sum())
-    return SimulationSummary(
-        trials=len(df), new_trials=int(new_trials), success=s, failure=f,
-        infeasible=int(counts.get("infeasible", 0)), sim_error=int(counts.get("sim_error", 0)),
-        success_rate=s / (s + f) if s + f else float("nan"),
-        grasps=int(df["grasp_id"].nunique()) if len(df) else 0, good_grasps=good,
-        seconds=float(seconds), trials_per_second=new_trials / seconds if seconds > 0 else float("nan"),
-        out=str(out),
-    )
+    """Summary of the rows in a results folder (what :func:`simulate` returns, read from disk)."""
+    return _Tally.of(read_results(out)).summary(out, protocol, new_trials=new_trials, seconds=seconds)

@@ -48,6 +48,9 @@ class SceneParams:
         cone: "pyramidal" or "elliptic". impratio: friction-to-normal impedance ratio.
         iterations: constraint solver iterations.
         control_steps: physics steps between controller updates.
+        islands: let MuJoCo split the constraint problem into islands (its default). Off
+            here: a scene is one hand and one object, nearly always one island, and the island
+            bookkeeping cost ~4 % of every step (docs/protocols.md, with the outcome agreement).
     """
 
     timestep: float = 0.004
@@ -62,6 +65,7 @@ class SceneParams:
     impratio: float = 1.0
     iterations: int = 20
     control_steps: int = 5
+    islands: bool = False
 
     def __post_init__(self):
         if not (0 < self.timestep <= 0.01):
@@ -92,6 +96,8 @@ def build_scene_spec(hand: Hand, obj: ObjectModel, params: SceneParams = ScenePa
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if params.cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
     opt.impratio = params.impratio
     opt.iterations = params.iterations
+    if not params.islands:
+        opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
     solref = [params.contact_timeconst, 1.0]
@@ -166,6 +172,9 @@ def build_scene_spec(hand: Hand, obj: ObjectModel, params: SceneParams = ScenePa
                     objname="object", reftype=xbody_t, refname=palm)
     spec.add_sensor(name="object_quat_in_palm", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=xbody_t,
                     objname="object", reftype=xbody_t, refname=palm)
+    # the deepest of all contacts (data found + dist, reduced to the smallest distance): the
+    # penetration health check reads it instead of scanning MuJoCo's contact array
+    spec.add_sensor(name="deepest_contact", type=mujoco.mjtSensor.mjSENS_CONTACT, intprm=[1 | 8, 1, 1])
     # camera for renders
     world.add_camera(name="front", pos=[0.55, -0.55, 0.45], xyaxes=[0.707, 0.707, 0, -0.3, 0.3, 0.9])
     return spec
@@ -217,9 +226,11 @@ class Scene:
         self.is_obj_geom = np.zeros(m.ngeom, dtype=bool)
         self.is_obj_geom[self.obj_geoms] = True
         adr = {k: int(m.sensor_adr[m.sensor(k).id]) for k in
-               ("hand_object_contacts", "object_table_contacts", "object_com_in_palm", "object_quat_in_palm")}
+               ("hand_object_contacts", "object_table_contacts", "object_com_in_palm", "object_quat_in_palm",
+                "deepest_contact")}
         self.sensor_ho, self.sensor_ot = adr["hand_object_contacts"], adr["object_table_contacts"]
         self.sensor_rel_pos, self.sensor_rel_quat = adr["object_com_in_palm"], adr["object_quat_in_palm"]
+        self.sensor_deep = adr["deepest_contact"]  # (number of contacts, smallest distance [m])
         self.base_friction = m.geom_friction.copy()
         self.base_mass = float(m.body_mass[self.obj_body])
         self.base_inertia = m.body_inertia[self.obj_body].copy()

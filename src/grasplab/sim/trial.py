@@ -95,6 +95,10 @@ class _Runner:
         sc = scene
         self._sensors = np.r_[sc.sensor_ho, sc.sensor_ot, sc.sensor_rel_pos:sc.sensor_rel_pos + 3,
                               sc.sensor_rel_quat:sc.sensor_rel_quat + 4]
+        d = self.d  # views into the data, live for its lifetime (cheaper than attribute lookups)
+        self._sd, self._qpos, self._qvel, self._warnings = d.sensordata, d.qpos, d.qvel, d.warning.number
+        self._vobj = slice(sc.obj_vadr, sc.obj_vadr + 3)
+        self._deep = slice(sc.sensor_deep, sc.sensor_deep + 2)
         self.log = None  # a list: the start snapshot, then (ctrl, closing lower limits, table contype) per chunk
 
     # -- physics ------------------------------------------------------------------
@@ -107,20 +111,23 @@ class _Runner:
     def check_health(self):
         """sim_error if MuJoCo warned (bad acceleration/velocity/position, contact or constraint
         buffer full), the state holds NaN, the object moves faster than ``speed_limit`` or a
-        contact penetrates beyond ``penetration_limit``. Runs every 4 chunks and at the end."""
-        d = self.d
-        counts = d.warning.number
-        for w in _BAD_WARNINGS:
-            if counts[w]:
-                raise _Abort("sim_error", f"MuJoCo warning {mujoco.mjtWarning(w).name}")
-        i = self.s.obj_vadr
-        qv = d.qvel
-        if qv[i] * qv[i] + qv[i + 1] * qv[i + 1] + qv[i + 2] * qv[i + 2] > self.p.speed_limit**2:
+        contact penetrates beyond ``penetration_limit``. Runs every 4 chunks and at the end.
+
+        Reads views of the data cached at construction, and the deepest contact from the
+        scene's ``deepest_contact`` sensor (the minimum of ``contact.dist``, computed inside
+        ``mj_step``), instead of building MuJoCo's contact struct array every time."""
+        counts = self._warnings
+        if counts.any():
+            for w in _BAD_WARNINGS:
+                if counts[w]:
+                    raise _Abort("sim_error", f"MuJoCo warning {mujoco.mjtWarning(w).name}")
+        vx, vy, vz = self._qvel[self._vobj].tolist()
+        if vx * vx + vy * vy + vz * vz > self.p.speed_limit**2:
             raise _Abort("sim_error", f"object faster than {self.p.speed_limit} m/s (instability)")
-        n = d.ncon
-        if n and -d.contact.dist[:n].min() > self.p.penetration_limit:
+        found, dist = self._sd[self._deep].tolist()
+        if found > 0 and -dist > self.p.penetration_limit:
             raise _Abort("sim_error", f"penetration beyond {self.p.penetration_limit * 1000:.0f} mm")
-        if not math.isfinite(d.qpos.sum()):
+        if not math.isfinite(self._qpos.sum()):
             raise _Abort("sim_error", "NaN in the state")
 
     def drive(self, ctrl_rows: np.ndarray, st: "_State | None" = None, series: int = 0) -> bool:
@@ -153,7 +160,7 @@ class _Runner:
     def watch(self, st: _State, series: int):
         """Drop detection and in-hand motion from the scene's sensors (hand-object and
         object-table contact counts, object pose in the palm frame); True once dropped."""
-        n_ho, n_ot, x, y, z, q0, q1, q2, q3 = self.d.sensordata[self._sensors].tolist()
+        n_ho, n_ot, x, y, z, q0, q1, q2, q3 = self._sd[self._sensors].tolist()
         r = st.ref_rel_pos
         ex, ey, ez = x - r[0], y - r[1], z - r[2]
         dp = math.sqrt(ex * ex + ey * ey + ez * ez)
