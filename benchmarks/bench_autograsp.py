@@ -246,7 +246,13 @@ if __name__ == "__main__":
     ap.add_argument("--objects", default=",".join(BUILTIN_OBJECTS), help="objects for the comparison")
     ap.add_argument("--modes", default="free,pinned,rigid", help=f"comparison modes among {', '.join(MODES)}")
     ap.add_argument("--no-throughput", action="store_true")
+    ap.add_argument("--no-closed-form", action="store_true",
+                    help="every wrench hull through qhull (the code before the closed-form three-contact hull)")
     a = ap.parse_args()
+    if a.no_closed_form:
+        import grasplab.metrics.wrench as W
+
+        W.three_cone_quality = lambda *args, **kw: None
     if not a.no_throughput:
         throughput(a.grasps)
     if a.compare:

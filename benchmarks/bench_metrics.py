@@ -1,10 +1,21 @@
 """Throughput of the twelve metrics from given contacts (issue 4 §5: target >= 1,000 grasps/s).
 
-Synthetic BarrettHand-like grasps of a box (grasplab.metrics.examples) in three contact
-patterns: 3 fingertip contacts (precision), + palm (4), 2 links per finger + palm (7). For each,
-all twelve metrics via compute_metrics_batch, and (one process) how the time splits between
-the 6-D qhull wrench hull and the rest, timed inside the same run. With --workers > 1 each timed
-run includes starting the worker processes (about a second each), as a user's call would.
+Synthetic BarrettHand-like grasps (grasplab.metrics.examples) in four contact patterns: on a box,
+3 fingertip contacts (precision), + palm (4), 2 links per finger + palm (7); and 3 fingertip
+contacts on the side of a soda-can-sized cylinder (normals not parallel, the closed-form
+three-contact hull applies; on the box the thumb and fingers have parallel normals and qhull is
+used). For each pattern, in one process and alternating run by run (the machine is shared):
+
+* all twelve metrics via compute_metrics_batch, now ("after") and with the closed-form
+  three-contact hull switched off ("before": every hull through qhull, as before the change),
+  with the time split between the wrench hull and the rest;
+* the wrench hull alone on the same wrench sets: grasplab's dispatcher; qhull with the tiny
+  fixed joggle and ``Qt`` (the previous code); qhull with scipy's default options for 6-D
+  (``Qx``, exact pre-merges, no joggle; epsilon from the facet offsets: GraspIt!'s computation);
+  and a Dex-Net-style epsilon (the same hull, then the minimum-norm point of every facet by a
+  non-negative least-squares QP, as Dex-Net's ``ferrari_canny_L1`` does with cvxopt), on a few
+  grasps only because it is slow;
+* agreement of epsilon and volume with the unjoggled ``Qx`` hull (the exact reference).
 
     .venv/bin/python benchmarks/bench_metrics.py            # 1 process
     .venv/bin/python benchmarks/bench_metrics.py --workers 2
@@ -21,12 +32,20 @@ import platform
 import time
 
 import numpy as np
+from scipy.optimize import nnls
+from scipy.spatial import ConvexHull
 
-from grasplab.metrics import MetricsConfig, compute_metrics_batch
-from grasplab.metrics.examples import box_grasp, box_object
 import grasplab.metrics.wrench as wrench_module
+from grasplab.metrics import GraspContacts, MetricsConfig, compute_metrics_batch
+from grasplab.metrics.examples import box_grasp, box_object, cylinder_object
 
-PATTERNS = {"3 contacts": (1, False), "4 contacts": (1, True), "7 contacts": (2, True)}
+PATTERNS = {
+    "3 contacts (box)": ("box", 1, False),
+    "4 contacts (box)": ("box", 1, True),
+    "7 contacts (box)": ("box", 2, True),
+    "3 contacts (cylinder)": ("cylinder", 1, False),
+}
+CYL_RADIUS, CYL_HALF_HEIGHT = 0.033, 0.061
 
 
 def _machine() -> str:
@@ -35,68 +54,176 @@ def _machine() -> str:
             model = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), platform.processor())
     except OSError:
         model = platform.processor()
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return f"{os.cpu_count()} shared cores ({model}), 1-min load {load:.1f}"
+    return f"{os.cpu_count()} shared cores ({model})"
+
+
+def _load() -> str:
+    return "1-min load %.1f" % os.getloadavg()[0]
+
+
+def _cylinder_grasp(template: GraspContacts, rng: np.random.Generator) -> GraspContacts:
+    """A box example grasp with its three fingertip contacts moved onto a cylinder's side."""
+    ang = rng.uniform(0, 2 * np.pi) + np.array([0.0, 2.3, 4.1]) + rng.normal(0, 0.3, 3)
+    z = rng.uniform(-0.8, 0.8, 3) * CYL_HALF_HEIGHT
+    pts = np.stack([CYL_RADIUS * np.cos(ang), CYL_RADIUS * np.sin(ang), z], axis=1)
+    nrm = -np.stack([np.cos(ang), np.sin(ang), np.zeros(3)], axis=1)
+    return GraspContacts(pts, nrm, np.arange(3), template.fingertips, template.palm_position, template.palm_frame,
+                         template.joint_values, template.joint_limits, template.joint_finger, template.spread,
+                         template.spread_limits)
+
+
+def _grasps(kind: str, links: int, palm: bool, n: int):
+    rng = np.random.default_rng(0)
+    out = []
+    for _ in range(n):
+        g, e = box_grasp(links_per_finger=links, palm_contact=palm, jitter=0.004, rng=rng, height=rng.uniform(-0.04, 0.04))
+        out.append((_cylinder_grasp(g, rng) if kind == "cylinder" else g, e))
+    return [g for g, _ in out], [e for _, e in out]
+
+
+def _qhull_default(w: np.ndarray, tol: float) -> tuple[float, float, ConvexHull]:
+    """GraspIt!-style: scipy's default qhull options for 6-D (Qx), no joggle, min facet offset."""
+    hull = ConvexHull(w)
+    eps = -float(np.max(hull.equations[:, -1]))
+    return (eps if eps > tol else 0.0), float(hull.volume), hull
+
+
+def _dexnet_epsilon(w: np.ndarray, hull: ConvexHull) -> float:
+    """Dex-Net style: the smallest distance from the origin to any facet simplex, each a QP
+    min ||F^T l|| over l >= 0, sum l = 1 (here by NNLS with the sum as a heavy extra row)."""
+    best = np.inf
+    for simplex in hull.simplices:
+        f = w[simplex]
+        a = np.vstack([f.T, 1e3 * np.ones((1, f.shape[0]))])
+        lam, _ = nnls(a, np.r_[np.zeros(w.shape[1]), 1e3])
+        best = min(best, float(np.linalg.norm(f.T @ lam)))
+    inside = bool(np.all(hull.equations[:, -1] < 0))
+    return best if inside else 0.0
+
+
+def _time(fn, repeats: int) -> float:
+    best = np.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400, help="grasps per contact pattern")
     ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
+    ap.add_argument("--repeats", type=int, default=3, help="best of this many timed runs (alternating before/after)")
     ap.add_argument("--edges", type=int, default=8, help="friction-cone edges (default 8, as GraspIt!/Dex-Net)")
+    ap.add_argument("--dexnet", type=int, default=5, help="grasps per pattern for the slow Dex-Net-style epsilon")
     args = ap.parse_args()
 
-    obj = box_object((0.03, 0.04, 0.08))
     cfg = MetricsConfig(friction=0.5, edges=args.edges)
-    cmd = f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} --edges {args.edges}"
+    cmd = (f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} "
+           f"--edges {args.edges}")
     date = dt.date.today().isoformat()
     machine = _machine()
+    objects = {"box": box_object((0.03, 0.04, 0.08)), "cylinder": cylinder_object(CYL_RADIUS, CYL_HALF_HEIGHT)}
+    real_quality, real_closed = wrench_module._cones_quality, wrench_module.three_cone_quality
+    clock = [0.0]
+
+    def timed_quality(w, keep):
+        t = time.perf_counter()
+        out = real_quality(w, keep)
+        clock[0] += time.perf_counter() - t
+        return out
+
     rows = []
-    for label, (links, palm) in PATTERNS.items():
-        rng = np.random.default_rng(0)
-        grasps = [
-            box_grasp(links_per_finger=links, palm_contact=palm, jitter=0.004, rng=rng, height=rng.uniform(-0.04, 0.04))
-            for _ in range(args.grasps)
-        ]
-        contacts = [g for g, _ in grasps]
-        energy = [e for _, e in grasps]
-        compute_metrics_batch(contacts[:20], obj, energy[:20], cfg)  # warm caches
-        hull_clock = [0.0]
-        real_hull = wrench_module._hull_quality
-
-        def timed_hull(w, _real=real_hull, _clock=hull_clock):
-            t = time.perf_counter()
-            out = _real(w)
-            _clock[0] += time.perf_counter() - t
-            return out
-
-        best, hull = np.inf, np.inf
-        for _ in range(args.repeats):
-            hull_clock[0] = 0.0
-            wrench_module._hull_quality = timed_hull  # in-process only: the split needs workers == 1
-            try:
-                t0 = time.perf_counter()
-                table = compute_metrics_batch(contacts, obj, energy, cfg, workers=args.workers, chunk_size=100)
-                elapsed = time.perf_counter() - t0
-            finally:
-                wrench_module._hull_quality = real_hull
-            if elapsed < best:
-                best, hull = elapsed, hull_clock[0]
-        assert table.n_failed == 0 and np.isfinite(table.values).all()
+    print(f"# start: {_load()}")
+    for label, (kind, links, palm) in PATTERNS.items():
+        obj = objects[kind]
+        contacts, energy = _grasps(kind, links, palm, args.grasps)
         n = len(contacts)
-        rate = n / best
-        per = best / n * 1e3
-        hull_ms = hull / n * 1e3
+        compute_metrics_batch(contacts[:20], obj, energy[:20], cfg)  # warm caches
+
+        # ---- all twelve metrics, before / after alternating
+        best = {"after": (np.inf, 0.0), "before": (np.inf, 0.0)}
+        tables = {}
+        for _ in range(args.repeats):
+            for mode in ("after", "before"):
+                wrench_module.three_cone_quality = real_closed if mode == "after" else (lambda *a, **k: None)
+                wrench_module._cones_quality = timed_quality
+                clock[0] = 0.0
+                try:
+                    t0 = time.perf_counter()
+                    tables[mode] = compute_metrics_batch(contacts, obj, energy, cfg, workers=args.workers, chunk_size=100)
+                    elapsed = time.perf_counter() - t0
+                finally:
+                    wrench_module._cones_quality = real_quality
+                    wrench_module.three_cone_quality = real_closed
+                if elapsed < best[mode][0]:
+                    best[mode] = (elapsed, clock[0])
+        for t in tables.values():
+            assert t.n_failed == 0 and np.isfinite(t.values).all()
+        drift = np.nanmax(np.abs(tables["after"].values - tables["before"].values)
+                          / np.maximum(np.abs(tables["before"].values), 1e-300), axis=0)
         procs = f"{args.workers} process{'es' if args.workers > 1 else ''}"
-        verdict = "target 1,000 met" if rate >= 1000 else "target 1,000 NOT met"
-        value = f"{rate:,.0f} grasps/s ({verdict})"
+        (ta, ha), (tb, hb) = best["after"], best["before"]
+        rate_a, rate_b = n / ta, n / tb
+        verdict = "target 1,000 met" if rate_a >= 1000 else "target 1,000 NOT met"
+        value = f"{rate_a:,.0f} grasps/s ({verdict}), before {rate_b:,.0f} grasps/s: x{tb / ta:.2f}"
         if args.workers == 1:
-            value += f"; {per:.2f} ms/grasp = qhull wrench hull {hull_ms:.2f} ms ({100 * hull / best:.0f} %) + rest {per - hull_ms:.2f} ms"
+            value += (f"; {ta / n * 1e3:.2f} ms/grasp = wrench hull {ha / n * 1e3:.2f} ms ({100 * ha / ta:.0f} %) + rest "
+                      f"{(ta - ha) / n * 1e3:.2f} ms (before: hull {hb / n * 1e3:.2f} ms)")
+        value += f"; max relative change of epsilon {drift[9]:.1e}, wrench volume {drift[10]:.1e}; {_load()}"
         rows.append((f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}", value))
-        fc = float(np.mean(table.force_closure))
-        split = f", hull {hull_ms:.3f} ms" if args.workers == 1 else ""
-        print(f"# {label}: {n} grasps, {per:.3f} ms/grasp{split}, force closure {fc:.0%}")
+        print(f"# {label}: {n} grasps, after {ta / n * 1e3:.3f} ms/grasp, before {tb / n * 1e3:.3f} ms/grasp, "
+              f"force closure {np.mean(tables['after'].force_closure):.0%}, {_load()}")
+
+        if args.workers != 1:
+            continue
+        # ---- the wrench hull alone, same wrench sets, four computations
+        sets = []
+        for g in contacts:
+            w, keep = wrench_module._primitive_wrenches(
+                g.points, g.normals, np.full(g.n_contacts, cfg.friction), np.broadcast_to(obj.center_of_mass, (g.n_contacts, 3)),
+                np.full(g.n_contacts, obj.max_radius), np.broadcast_to(g.points.mean(axis=0), (g.n_contacts, 3)), cfg.edges, False)
+            flat = w[keep]
+            sets.append((w, keep, flat, wrench_module.RELATIVE_TOLERANCE * float(np.max(np.linalg.norm(flat, axis=1)))))
+        res = {}
+
+        def run_new():
+            res["new"] = [real_quality(w, k)[:2] for w, k, _, _ in sets]
+
+        def run_old():
+            res["old"] = [wrench_module._hull_quality(f)[:2] for _, _, f, _ in sets]
+
+        def run_qx():
+            res["qx"] = [_qhull_default(f, tol)[:2] for _, _, f, tol in sets]
+
+        times = {"new": np.inf, "old": np.inf, "qx": np.inf}
+        for _ in range(args.repeats):
+            for key, fn in (("new", run_new), ("old", run_old), ("qx", run_qx)):
+                times[key] = min(times[key], _time(fn, 1))
+        closed = sum(real_closed(w, tol) is not None for w, k, _, tol in sets if w.shape[0] == 3 and k.all())
+        ref = np.array(res["qx"])
+
+        def agree(key):
+            a = np.array(res[key])
+            rel = np.abs(a - ref) / np.maximum(np.abs(ref), 1e-300)
+            fc = np.mean((a[:, 0] > 0) == (ref[:, 0] > 0))
+            return f"eps {np.max(rel[:, 0]):.1e}, volume {np.max(rel[:, 1]):.1e}, force closure agrees {fc:.0%}"
+
+        k_dex = min(args.dexnet, n)
+        t = time.perf_counter()
+        dex = [_dexnet_epsilon(f, _qhull_default(f, tol)[2]) for _, _, f, tol in sets[:k_dex]]
+        t_dex = (time.perf_counter() - t) / k_dex
+        dex_rel = np.max(np.abs(np.array(dex) - ref[:k_dex, 0]) / np.maximum(ref[:k_dex, 0], 1e-300))
+        per = {k: v / n * 1e3 for k, v in times.items()}
+        rows.append((
+            f"wrench hull alone (epsilon + volume), {label} x {args.edges} cone edges, 1 process",
+            f"grasplab {per['new']:.3f} ms/grasp ({closed}/{n} by the closed form); previous joggled qhull Qt "
+            f"{per['old']:.3f} ms (x{per['old'] / per['new']:.2f}); scipy-default qhull Qx, GraspIt!-style "
+            f"{per['qx']:.3f} ms (x{per['qx'] / per['new']:.2f}); Dex-Net-style per-facet QP {t_dex * 1e3:.0f} ms "
+            f"(x{t_dex * 1e3 / per['new']:.0f}, {k_dex} grasps, its epsilon within {dex_rel:.0e}). Agreement with "
+            f"unjoggled Qx: grasplab {agree('new')}; previous {agree('old')}; {_load()}",
+        ))
     for figure, value in rows:
         print(f"| {figure} | {value} | `{cmd}` | {machine} | {date} |")
 
