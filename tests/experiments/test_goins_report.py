@@ -11,7 +11,6 @@ import pytest
 from grasplab.experiments import goins_paper as paper
 from grasplab.experiments.goins_report import comparison_tables, improvement_table, write_goins_report
 from grasplab.experiments.goins_verdicts import CLAIMS, verdicts
-from tests.experiments.test_goins_verdicts import paper_like
 
 
 def run_summary(analysis: dict, **extra) -> dict:
@@ -34,8 +33,8 @@ def _text(html: str) -> str:
     return htmllib.unescape(" ".join(re.sub(r"<[^>]+>", " ", re.sub(r"data:image/png;base64,[^\"]+", "", html)).split()))
 
 
-def test_verdict_section_reflects_the_numbers(tmp_path):
-    analysis = paper_like()
+def test_verdict_section_reflects_the_numbers(tmp_path, paper_summary):
+    analysis = paper_summary
     write_goins_report(tmp_path, run_summary(analysis), analysis)
     html = (tmp_path / "report.html").read_text()
     assert f"{len(CLAIMS)} of {len(CLAIMS)} claims hold." in html and "&#10008; does not hold" not in html
@@ -54,8 +53,8 @@ def test_verdict_section_reflects_the_numbers(tmp_path):
     assert list(v["holds"]) == [d["holds"] for d in s["verdicts"]]
 
 
-def test_tables_pair_paper_and_run(tmp_path):
-    analysis = paper_like()
+def test_tables_pair_paper_and_run(tmp_path, paper_summary):
+    analysis = paper_summary
     t = comparison_tables(run_summary(analysis), analysis, rates=np.array([0.0, 0.8, 1.0, 1.0]))
     t3 = t["paper_table3"].set_index("metric")
     assert t3.loc["grasp_energy", "p_paper"] == 1.67e-10 and t3.loc["grasp_energy", "auc_sim"] == 0.79
@@ -74,8 +73,8 @@ def test_tables_pair_paper_and_run(tmp_path):
     assert "paper_table5" not in t
 
 
-def test_missing_parts_are_said(tmp_path):
-    analysis = paper_like()
+def test_missing_parts_are_said(tmp_path, paper_summary):
+    analysis = paper_summary
     del analysis["pca"]
     write_goins_report(tmp_path, run_summary(analysis, settings={
         **run_summary(analysis)["settings"], "quick": True, "quick_reduced": "grasps 180 instead of 522"}), analysis)

@@ -6,44 +6,7 @@ import numpy as np
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments import goins_paper as paper
 from grasplab.experiments.goins_verdicts import CLAIMS, cumulative_variance_line_correlation, verdicts
-from grasplab.metrics import METRIC_NAMES
-
-
-def _entry(auc, tpr5, tpr10, tpr15=None, se=0.01):
-    tpr15 = tpr10 if tpr15 is None else tpr15
-    return {"auc": auc, "auc_se": se, "tpr_at": {"0.05": [tpr5, se], "0.1": [tpr10, se], "0.15": [tpr15, se]},
-            "success_at": {"0.05": tpr5 / (tpr5 + 0.05), "0.1": tpr10 / (tpr10 + 0.1), "0.15": tpr15 / (tpr15 + 0.15)}}
-
-
-def paper_like() -> dict:
-    """An analysis summary holding the paper's own numbers: every finding should hold."""
-    screen = []
-    for m in METRIC_NAMES:
-        p, auc, tpr10, _ = paper.TABLE3[m]
-        tpr5 = paper.SEC51["energy_tpr"] if m == "grasp_energy" else tpr10 / 2
-        screen.append({"metric": m, "p_value": p, "significant": p <= 0.05, "direction": "larger",
-                       **_entry(auc, tpr5, tpr10)})
-    models = []
-    for n, (t5, t10, t15, auc) in paper.TABLE4.items():
-        name = {9: "GP significant (9)", 12: "GP all 12"}.get(n, f"GP top {n}")
-        models.append({"name": name, **_entry(auc, t5, t10, t15)})
-    return {
-        "settings": {"alpha": 0.05},
-        "screen": screen,
-        "models": models,
-        "pca": {"explained_variance_ratio": [0.2, 0.15, 0.13, 0.11, 0.1, 0.09, 0.08, 0.08, 0.06],
-                "n_components": list(range(1, 10)),
-                "auc_mean": [0.76, 0.79, 0.81, 0.82, 0.82, 0.81, 0.81, 0.81, 0.81], "auc_se": [0.01] * 9},
-        "learning_curves": [
-            {"name": "GP (significant)", "kind": "gp", "sizes": [25, 100, 200, 300, 417],
-             "auc_mean": [0.6, 0.7, 0.76, 0.8, 0.81], "auc_se": [0.02] * 5},
-            {"name": "grasp_energy threshold", "kind": "threshold", "metric": "grasp_energy",
-             "sizes": [25, 100, 200, 300, 417], "auc_mean": [0.75, 0.77, 0.78, 0.79, 0.79], "auc_se": [0.02] * 5},
-        ],
-        "leave_one_group_out": [{"group": o, "auc": 0.7, "n": 50, "good": 30} for o in ("pitcher", "soda_can")],
-    }
 
 
 def decided(summary) -> dict:
@@ -52,8 +15,8 @@ def decided(summary) -> dict:
     return dict(zip(CLAIMS, (v["holds"] for v in out)))
 
 
-def test_the_papers_own_numbers_make_every_finding_hold():
-    assert decided(paper_like()) == {k: True for k in CLAIMS}
+def test_the_papers_own_numbers_make_every_finding_hold(paper_summary):
+    assert decided(paper_summary) == {k: True for k in CLAIMS}
 
 
 def _metric(s, name):
@@ -83,8 +46,8 @@ def _gp(s, prefix):
     ("gp_overtakes_300", lambda s: s["learning_curves"][0]["auc_mean"].__setitem__(4, 0.78)),
     ("transfers_to_new_objects", lambda s: s["leave_one_group_out"][1].update(auc=0.45)),
 ])
-def test_each_finding_flips_with_its_numbers(key, change):
-    s = paper_like()
+def test_each_finding_flips_with_its_numbers(key, change, paper_summary):
+    s = paper_summary
     change(s)
     assert decided(s)[key] is False
 
@@ -98,21 +61,21 @@ def test_each_finding_flips_with_its_numbers(key, change):
     ("transfers_to_new_objects", lambda s: s.pop("leave_one_group_out")),
     ("significant_beats_all", lambda s: [m.update(significant=True) for m in s["screen"]]),
 ])
-def test_missing_numbers_leave_a_finding_undecided(key, change):
-    s = paper_like()
+def test_missing_numbers_leave_a_finding_undecided(key, change, paper_summary):
+    s = paper_summary
     change(s)
     assert decided(s)[key] is None
 
 
-def test_evidence_quotes_the_numbers():
-    s = paper_like()
+def test_evidence_quotes_the_numbers(paper_summary):
+    s = paper_summary
     _gp(s, "GP significant")["tpr_at"]["0.05"] = [0.1234, 0.0456]
     text = verdicts(s)[CLAIMS.index("gp_tpr5_beats_metrics")]["evidence"]
     assert "0.123 ± 0.046" in text and "grasp_energy" in text
 
 
-def test_reference_other_than_energy_is_said():
-    s = paper_like()
+def test_reference_other_than_energy_is_said(paper_summary):
+    s = paper_summary
     s["learning_curves"][1].update(name="skewness threshold", metric="skewness")
     assert "not grasp energy" in verdicts(s)[CLAIMS.index("gp_overtakes_300")]["evidence"]
 
@@ -128,8 +91,8 @@ def test_line_correlation():
     assert np.isnan(cumulative_variance_line_correlation([1.0]))
 
 
-def test_paper_like_is_not_mutated_by_verdicts():
-    s = paper_like()
+def test_paper_like_is_not_mutated_by_verdicts(paper_summary):
+    s = paper_summary
     before = copy.deepcopy(s)
     verdicts(s)
     assert s == before
