@@ -157,3 +157,17 @@ def test_public_contract_uses_the_closed_form_and_keeps_results():
         assert ws.volume == pytest.approx(vol, rel=1e-9)
         assert ws.epsilon == pytest.approx(eps, rel=1e-9, abs=1e-12)
         assert ws.force_closure == (eps > 0) and ws.n_wrenches == 24 and ws.reason == ""
+
+
+def test_per_contact_friction_and_many_edges():
+    rng = np.random.default_rng(11)
+    p, n = _cylinder_contacts(rng)
+    mu = np.array([0.3, 0.8, 1.2])
+    w = contact_wrenches(p, n, mu, 8, 0.07)
+    scale = float(np.max(np.linalg.norm(w, axis=1)))
+    got = three_cone_quality(w.reshape(3, 8, 6), RELATIVE_TOLERANCE * scale)
+    assert got is not None
+    eps, vol = _exact_qhull(w)
+    assert got[0] == pytest.approx(eps, rel=1e-9, abs=1e-12) and got[1] == pytest.approx(vol, rel=1e-9)
+    many = contact_wrenches(p, n, 0.5, 32, 0.07).reshape(3, 32, 6)
+    assert three_cone_quality(many, 0.0) is None  # e^3 candidates: qhull is the cheaper one here

@@ -39,11 +39,13 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["three_cone_quality", "MAX_CONDITION", "TIE"]
+__all__ = ["three_cone_quality", "MAX_CONDITION", "MAX_EDGES", "TIE"]
 
 #: Largest condition number of B (columns normalised) accepted, bounded through the Hadamard
 #: ratio; the relative error of the result is about cond * 1e-16.
 MAX_CONDITION = 1e6
+#: Most cone edges handled (e^3 edge triples are enumerated; beyond this qhull is cheaper).
+MAX_EDGES = 24
 #: Relative margin below which an inequality counts as a tie (general position not certain).
 TIE = 1e-9
 
@@ -99,9 +101,12 @@ def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, floa
     Returns:
         (epsilon, volume): epsilon >= 0 (0 unless the origin is strictly inside), volume > 0 in
         wrench units^6; or None when the configuration is not certainly in general position
-        (ill-conditioned B or a tie), in which case the caller must use a general hull.
+        (ill-conditioned B or a tie) or e > ``MAX_EDGES``, in which case the caller must use a
+        general hull.
     """
     e = cones.shape[1]
+    if e > MAX_EDGES:
+        return None
     r, nu, back, ahead, jj, cos_t, sin_t = _polygon(e)
     # Fourier coefficients recover a_i, b_i, c_i exactly (the ring sums to zero for e >= 3).
     a = cones.mean(axis=1)  # (3, 6)
