@@ -8,7 +8,8 @@ scored by :class:`grasplab.experiments.improvement.GraspScorer` exactly as a sea
 (one prebuilt AutoGrasper per object, reused). The model is the default pipeline (z-score →
 t-test selection → PCA → Laplace GP) fitted on grasplab's synthetic 522-row table, so the
 prediction cost is that of a paper-sized GP (522 training rows); its scores are not the point.
-Each round is timed whole, then its three parts are timed again separately. The machine's load
+Each round is timed whole (wall clock and this process's CPU time: on shared cores the CPU time
+is what a round costs on a free core), then its parts are timed again separately. The machine's load
 is printed with every figure (the 2 cores are shared).
 
 ``--study RUN`` instead runs the Table 5 analog (``improvement_study``, all three methods) on a
@@ -72,7 +73,7 @@ def main() -> None:
     model = paper_sized_model()
     print(f"model: {model.n_train} training rows, fitted in {time.perf_counter() - t0:.2f} s; {load()}")
     pert = Perturbation.for_hand(hand)
-    totals, parts_all = [], []
+    totals, cpus, parts_all = [], [], []
     for name in a.objects.split(","):
         obj = builtin_object(name)
         scorer = GraspScorer(model, hand, obj)
@@ -81,9 +82,9 @@ def main() -> None:
         scorer(round_of_80(parents, pert, rng))  # warm-up (first-call allocations)
         for _ in range(a.rounds):
             cands = round_of_80(parents, pert, rng)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             ev = scorer(cands)
-            total = time.perf_counter() - t
+            total, cpu = time.perf_counter() - t, time.process_time() - c
             # the same round, part by part
             t = time.perf_counter()
             clear = scorer.grasper.clearance(cands)
@@ -101,12 +102,15 @@ def main() -> None:
             model_evaluation(model, X, [m.reason for m in vals])
             t_pred = time.perf_counter() - t
             totals.append(total)
+            cpus.append(cpu)
             parts_all.append((t_clear, t_close, t_metrics, t_pred))
-            print(f"{name:14s} 80 candidates: {total:.3f} s (clearance {t_clear:.3f}; of {len(keep)} clear: "
+            print(f"{name:14s} 80 candidates: {total:.3f} s wall, {cpu:.3f} s CPU (clearance {t_clear:.3f}; of {len(keep)} clear: "
                   f"closing {t_close:.3f}, metrics {t_metrics:.3f}; prediction {t_pred:.4f}); {int(ev.valid.sum())} scored; {load()}")
     parts = np.median(np.array(parts_all), axis=0)
-    print(f"median round {np.median(totals):.3f} s, max {np.max(totals):.3f} s over {len(totals)} rounds "
-          f"(target <= 0.5 s {'met' if np.median(totals) <= 0.5 else 'NOT met'} at the median); median parts: "
+    print(f"median round {np.median(totals):.3f} s wall, max {np.max(totals):.3f} s over {len(totals)} rounds "
+          f"(target <= 0.5 s {'met' if np.median(totals) <= 0.5 else 'NOT met'} at the median); CPU time of this "
+          f"process per round: median {np.median(cpus):.3f} s, max {np.max(cpus):.3f} s (what a round costs on a "
+          f"free core); median parts (wall): "
           f"clearance {parts[0]:.3f}, closing {parts[1]:.3f}, metrics {parts[2]:.3f}, prediction {parts[3]:.4f} s; "
           f"{load()}")
 
