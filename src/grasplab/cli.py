@@ -228,10 +228,10 @@ def predict(model_path, data, out):
 @click.option("--repeats", default=20, show_default=True, type=int)
 @click.option("--workers", default=2, show_default=True, type=int)
 def demo(out, seed, repeats, workers):
-    """The main job on the built-in default: synthetic table → analysis → model → scores.
+    """The learning half on grasplab's synthetic table: analysis → model → scores.
 
-    Until the simulator-driven reproduction lands, the table comes from grasplab's
-    documented synthetic generator (docs/data-format.md).
+    The table comes from grasplab's documented synthetic generator (docs/data-format.md); no
+    simulator. `make demo` runs the whole study instead: `reproduce goins --quick`.
     """
     from grasplab.data import experience_from_frame, make_synthetic_experience, write_frame
     from grasplab.experiments.analysis import run_analysis

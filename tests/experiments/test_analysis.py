@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from grasplab.data import PAPER_COUNTS, experience_from_frame, make_synthetic_experience
+from grasplab.errors import EvaluateError
 from grasplab.experiments.analysis import AnalysisSettings, run_analysis
 
 
@@ -61,3 +62,14 @@ def test_same_seed_same_tables(analysis, tmp_path):
     pd.testing.assert_frame_equal(pd.read_csv(out / "metrics.csv"), pd.read_csv(tmp_path / "metrics.csv"))
     for a, b in zip(result.models, again.models):
         np.testing.assert_array_equal(a.auc, b.auc)
+
+
+def test_learning_curve_reference_metric(analysis, tmp_path):
+    table, result, out, _ = analysis
+    summary = json.loads((out / "summary.json").read_text())
+    assert [c["kind"] for c in summary["learning_curves"]] == ["gp", "threshold"]
+    best = max(summary["screen"], key=lambda m: m["auc"])["metric"]
+    assert summary["learning_curves"][1]["metric"] == result.curve_metric == best  # default: best AUC
+    assert (out / "leave_one_group_out.csv").exists()
+    with pytest.raises(EvaluateError, match="curve_metric 'nope' is not a feature.*grasp_energy"):
+        run_analysis(table, AnalysisSettings(repeats=3, curve_repeats=2, curve_metric="nope"), tmp_path)

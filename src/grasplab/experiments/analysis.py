@@ -191,6 +191,9 @@ def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, pr
         clock = now
 
     X, y, names = table.X, table.y, list(table.feature_names)
+    if settings.curve_metric is not None and settings.curve_metric not in names:
+        raise EvaluateError(f"curve_metric {settings.curve_metric!r} is not a feature of {table.source}; "
+                            f"features: {names}")
     splits = stratified_splits(y, settings.repeats, settings.test_size, settings.seed)
     levels = settings.fpr_levels
 
@@ -223,11 +226,8 @@ def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, pr
 
     if settings.curve_metric is None:
         best_metric = int(np.argmax([r.roc.auc_mean for r in screen.results]))
-    elif settings.curve_metric in names:
-        best_metric = names.index(settings.curve_metric)
     else:
-        raise EvaluateError(f"curve_metric {settings.curve_metric!r} is not a feature of {table.source}; "
-                            f"features: {names}")
+        best_metric = names.index(settings.curve_metric)
     n_train = min(len(tr) for tr, _ in splits)
     sizes = _learning_sizes(n_train, settings)
     learning = (
