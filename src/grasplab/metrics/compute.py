@@ -292,6 +292,21 @@ def _worker_chunk(chunk: list[tuple[GraspContacts | Exception | None, EnergySamp
     return [_safe_metrics(c, obj, e, config) for c, e in chunk]  # type: ignore[arg-type]
 
 
+def _pool_context() -> multiprocessing.context.BaseContext:
+    """Where worker processes come from: ``forkserver`` where the platform has it, else ``spawn``.
+
+    Neither forks the caller's live process (its BLAS threads, a MuJoCo model). The forkserver is
+    a fresh interpreter started by the first pool (about a second, importing grasplab.metrics
+    once); every later pool forks its workers from it in milliseconds instead of starting new
+    interpreters (measured 0.18 s vs 4-5 s per pool of 2 on the loaded 2-core machine).
+    """
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["grasplab.metrics.compute"])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
 def compute_metrics_batch(
     contacts: Sequence[GraspContacts | Exception | None],
     obj: ObjectGeometry,
@@ -310,8 +325,9 @@ def compute_metrics_batch(
         energy: g energy inputs (entries may be None), or None for none at all.
         config: metric parameters.
         workers: processes to spread the grasps over (1 = this process). The hulls dominate
-            the time and qhull holds the GIL, so processes, not threads; each worker starts a
-            fresh interpreter (about a second), worth it from a few thousand grasps on.
+            the time and qhull holds the GIL, so processes, not threads. The first pool of a
+            session starts a fork server (about a second); later calls get their workers from it
+            in milliseconds (see :func:`_pool_context`).
         chunk_size: grasps per task sent to a worker.
 
     Returns:
@@ -330,8 +346,8 @@ def compute_metrics_batch(
         results = [_safe_metrics(c, obj, e, config) for c, e in pairs]
     else:
         chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
-        ctx = multiprocessing.get_context("spawn")  # safe with BLAS threads; no fork of a live process
-        with ProcessPoolExecutor(int(workers), mp_context=ctx, initializer=_worker_init, initargs=(obj, config)) as ex:
+        with ProcessPoolExecutor(int(workers), mp_context=_pool_context(), initializer=_worker_init,
+                                 initargs=(obj, config)) as ex:
             results = [m for part in ex.map(_worker_chunk, chunks) for m in part]
     values = np.full((g, len(METRIC_NAMES)), np.nan)
     fallback = np.zeros(g, dtype=bool)
