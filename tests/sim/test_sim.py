@@ -91,8 +91,9 @@ def test_instability_is_sim_error_not_failure(can_scene):
     assert rows[0]["outcome"] == "sim_error" and rows[0]["class"] is None
 
 
-def test_deepest_contact_sensor_equals_contact_scan(can_scene):
-    # the health check reads the penetration from a sensor: it must be min(contact.dist) exactly
+def test_contact_sensors_equal_contact_scan(can_scene):
+    # the health check reads the penetration, and rows the hand-object contact count, from
+    # sensors: they must equal min(contact.dist) and the count of hand-object contact pairs
     rec = []
     run_trial(can_scene, can_power(), GoinsProtocol(), 0, 1, record=rec)
     sc, m, d = can_scene, can_scene.model, can_scene.data
@@ -105,6 +106,7 @@ def test_deepest_contact_sensor_equals_contact_scan(can_scene):
         mujoco.mj_step(m, d, nstep=sc.params.control_steps)
         found, dist = d.sensordata[sc.sensor_deep:sc.sensor_deep + 2]
         assert (found > 0) == (d.ncon > 0)
+        assert d.sensordata[sc.sensor_ho] == sc.contacts()[0]  # the row's n_contacts come from it
         if d.ncon:
             touching += 1
             assert dist == d.contact.dist[:d.ncon].min()

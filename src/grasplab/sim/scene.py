@@ -231,6 +231,9 @@ class Scene:
         self.sensor_ho, self.sensor_ot = adr["hand_object_contacts"], adr["object_table_contacts"]
         self.sensor_rel_pos, self.sensor_rel_quat = adr["object_com_in_palm"], adr["object_quat_in_palm"]
         self.sensor_deep = adr["deepest_contact"]  # (number of contacts, smallest distance [m])
+        # what the drop watch reads after each chunk, in one gather: contact counts, pose in the palm
+        self.watch_sensors = np.r_[self.sensor_ho, self.sensor_ot, self.sensor_rel_pos:self.sensor_rel_pos + 3,
+                                   self.sensor_rel_quat:self.sensor_rel_quat + 4]
         self.base_friction = m.geom_friction.copy()
         self.base_mass = float(m.body_mass[self.obj_body])
         self.base_inertia = m.body_inertia[self.obj_body].copy()
@@ -333,8 +336,9 @@ class Scene:
         n = d.ncon
         if n == 0:
             return 0, 0, 0, 0.0
-        g1 = d.contact.geom1[:n]
-        g2 = d.contact.geom2[:n]
+        con = d.contact  # building this wrapper is the costly part: once per call
+        g1 = con.geom1[:n]
+        g2 = con.geom2[:n]
         h1, h2 = self.is_hand_geom[g1], self.is_hand_geom[g2]
         o1, o2 = self.is_obj_geom[g1], self.is_obj_geom[g2]
         t1, t2 = g1 == self.table_geom, g2 == self.table_geom
@@ -342,7 +346,7 @@ class Scene:
         ht = (h1 & t2) | (h2 & t1)
         ot = (o1 & t2) | (o2 & t1)
         hand_any = ho | ht
-        pen = float(max(0.0, -d.contact.dist[:n][hand_any].min())) if hand_any.any() else 0.0
+        pen = float(max(0.0, -con.dist[:n][hand_any].min())) if hand_any.any() else 0.0
         return int(ho.sum()), int(ht.sum()), int(ot.sum()), pen
 
     def to_xml(self) -> str:

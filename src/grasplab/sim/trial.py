@@ -93,8 +93,7 @@ class _Runner:
         self.warn = []
         self._hc = 0
         sc = scene
-        self._sensors = np.r_[sc.sensor_ho, sc.sensor_ot, sc.sensor_rel_pos:sc.sensor_rel_pos + 3,
-                              sc.sensor_rel_quat:sc.sensor_rel_quat + 4]
+        self._sensors = sc.watch_sensors
         d = self.d  # views into the data, live for its lifetime (cheaper than attribute lookups)
         self._sd, self._qpos, self._qvel, self._warnings = d.sensordata, d.qpos, d.qvel, d.warning.number
         self._vobj = slice(sc.obj_vadr, sc.obj_vadr + 3)
@@ -151,6 +150,11 @@ class _Runner:
             if st is not None and self.watch(st, series):
                 return True
         return False
+
+    def hand_object_contacts(self) -> int:
+        """Hand-object contacts now, from the scene's sensor (equal to ``Scene.contacts()[0]``,
+        without building MuJoCo's contact array)."""
+        return int(self._sd[self.s.sensor_ho])
 
     def arm_ctrl(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Servo inputs (k, 6) for desired arm positions and velocities (k, 6)."""
@@ -230,7 +234,7 @@ class _Runner:
             self.drive(self.arm_ctrl(q, qd))
             self.close()
             row["closed_q"] = ";".join(f"{v:.4f}" for v in d.qpos[s.close_qadr])
-            row["n_contacts"] = s.contacts()[0]
+            row["n_contacts"] = self.hand_object_contacts()
             z_obj0 = float(d.xipos[s.obj_body][2])
             # lift, then hold
             h, T = p.lift_height, p.lift_time
@@ -338,7 +342,7 @@ class _Runner:
                 self.check_health()
             except _Abort as ab:
                 row.update(outcome=ab.outcome, warnings=ab.why, **{"class": None})
-        row["n_contacts_end"] = self.s.contacts()[0]
+        row["n_contacts_end"] = self.hand_object_contacts()
         row["sim_time_s"] = float(self.d.time)
         row["steps"] = int(self.steps)
         if self.warn:
