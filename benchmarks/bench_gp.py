@@ -431,6 +431,15 @@ def figure_profile(args) -> dict:
 def bench_rows(result: dict, cmd: str) -> list[str]:
     date = dt.date.today().isoformat()
     rows = []
+    inter = result.get("paired") or (result.get("a") or {}).get("interleaved")
+    if inter:
+        rows.append(
+            f"| GP hold-out fit + predict, 522 rows x 9 metrics, ours Laplace-logit vs sklearn GPC (1 start), "
+            f"interleaved split by split on {inter['splits']} splits, 1 process, 1 BLAS thread | ours "
+            f"{sum(inter['ours_s']):.1f} s, sklearn {sum(inter['sklearn_s']):.1f} s: speed-up {inter['ratio_of_sums']:.2f}x "
+            f"(median per split {inter['median_ratio']:.2f}x; target ≥ 10x {'met' if inter['ratio_of_sums'] >= 10 else 'NOT met'}) "
+            f"| `{cmd}` | {machine(inter['load_before'])} | {date} |"
+        )
     if "a" in result:
         a = result["a"]
         runs = a["runs"]
@@ -477,7 +486,7 @@ def bench_rows(result: dict, cmd: str) -> list[str]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--figure", choices=("a", "b", "profile", "all"), default="all")
+    ap.add_argument("--figure", choices=("a", "b", "paired", "profile", "all"), default="all")
     ap.add_argument("--repeats", type=int, default=100, help="hold-out splits for Figure A")
     ap.add_argument("--sklearn-repeats", type=int, default=None,
                     help="time scikit-learn on the first k of the same splits and extrapolate per split")
@@ -505,6 +514,9 @@ def main() -> None:
           f"load {result['environment']['load_at_start']}", flush=True)
     if args.figure in ("a", "all"):
         result["a"] = figure_a(args)
+    if args.figure == "paired":
+        X, y, _ = grasp_table()
+        result["paired"] = _interleaved(X, y, stratified_splits(y, args.paired or 20, 0.2, 0), args.blas_threads)
     if args.figure in ("b", "all"):
         result["b"] = figure_b(args)
     if args.figure in ("profile", "all"):
