@@ -143,6 +143,11 @@ def test_tiny_table5_study(setup, tmp_path):
     assert doc["improvement"] == json.loads(json.dumps(out)) and len(doc["per_seed"]) == 4
     assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
     assert len(read_grasps(tmp_path / "seeds.csv")) == 2
+    # a rerun in the same folder resumes: the same grasps, the same trials, nothing new run
+    again = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+                              methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
+    strip = lambda d: {m: {k: v for k, v in e.items() if k != "search_seconds"} for m, e in d.items()}  # noqa: E731
+    assert strip(again) == strip(out)
     with pytest.raises(SearchError, match="valid: alg1, cmaes, cem"):
         improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
     with pytest.raises(SearchError, match="no model of them"):

@@ -20,6 +20,7 @@ candidate grasps of one object it
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -275,6 +276,14 @@ def success_rates(results_dir: Path, ids: Sequence[str]) -> np.ndarray:
     return out
 
 
+def _pose_id(g: Grasp) -> str:
+    """``<id>@<8 hex digits of the pose>``: the id a grasp is shake-tested under, so that a
+    resumed study whose searches found other grasps (another model, budget, ...) never reuses
+    the trials of a grasp that merely had the same id."""
+    h = hashlib.sha1(np.concatenate([g.position, g.quaternion, [g.spread], g.preshape or ()]).tobytes())
+    return f"{g.id}@{h.hexdigest()[:8]}"
+
+
 def _ci95(x: np.ndarray) -> list[float]:
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
@@ -325,7 +334,9 @@ def improvement_study(
     Scores every grasp in ``grasps``, picks ``n_seeds`` of those below ``target``
     (:func:`select_seeds`), runs every method from every seed under the same budget, and runs
     ``trials`` Goins shake trials of each seed and of each method's final grasp
-    (``grasplab.sim.simulate``, resumable per folder). Writes into ``out_dir``: seeds.csv,
+    (``grasplab.sim.simulate``, resumable per folder; each grasp runs under the id
+    ``<id>@<pose digest>``, so a rerun that found other grasps never reuses stale trials). Writes
+    into ``out_dir``: seeds.csv,
     improved-<method>.csv, paths.csv, sim/<original|method>/<object>/, fig4-<method>.png (the
     path of the search whose P(good) rose most), fig8.png (the two seeds the first method
     raised most, rendered before/after; skipped with a notice where no GL works),
@@ -418,9 +429,10 @@ def improvement_study(
             if not idx:
                 continue
             folder = out / "sim" / label / o
-            simulate([gl[i] for i in idx], hand, objects[o], folder, protocol="goins", trials=trials, seed=seed,
-                     workers=workers, resume=True)
-            rate[idx] = success_rates(folder, [gl[i].id for i in idx])
+            run = [replace(gl[i], id=_pose_id(gl[i])) for i in idx]
+            simulate(run, hand, objects[o], folder, protocol="goins", trials=trials, seed=seed, workers=workers,
+                     resume=True)
+            rate[idx] = success_rates(folder, [g.id for g in run])
         if progress is not None:
             progress("improvement: shake trials", 1, 1)
         return np.nan_to_num(rate, nan=0.0)
