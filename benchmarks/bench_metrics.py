@@ -110,6 +110,32 @@ def _time(fn, repeats: int) -> float:
     return best
 
 
+def _noop(x):
+    return x
+
+
+def pool_start(rounds: int) -> None:
+    """Seconds to start a pool of 2 workers (importing grasplab.metrics) and run a trivial map:
+    freshly spawned interpreters (the previous code) vs compute_metrics_batch's fork server."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from grasplab.metrics.compute import _pool_context
+
+    times: dict[str, list[float]] = {"spawn": [], "forkserver": []}
+    for _ in range(rounds):
+        for label, ctx in (("spawn", multiprocessing.get_context("spawn")), ("forkserver", _pool_context())):
+            t = time.perf_counter()
+            with ProcessPoolExecutor(2, mp_context=ctx, initializer=__import__, initargs=("grasplab.metrics.compute",)) as ex:
+                list(ex.map(_noop, range(4)))
+            times[label].append(time.perf_counter() - t)
+    fs = times["forkserver"]
+    print(f"| start a pool of 2 metrics workers, {rounds} rounds alternating | spawn (previous) "
+          f"{', '.join(f'{x:.2f}' for x in times['spawn'])} s; fork server first {fs[0]:.2f} s (starts the server), then "
+          f"{', '.join(f'{x:.2f}' for x in fs[1:])} s; {_load()} | `.venv/bin/python benchmarks/bench_metrics.py --pool-start {rounds}` "
+          f"| {_machine()} | {dt.date.today().isoformat()} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400, help="grasps per contact pattern")
@@ -117,7 +143,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="best of this many timed runs (alternating before/after)")
     ap.add_argument("--edges", type=int, default=8, help="friction-cone edges (default 8, as GraspIt!/Dex-Net)")
     ap.add_argument("--dexnet", type=int, default=5, help="grasps per pattern for the slow Dex-Net-style epsilon")
+    ap.add_argument("--pool-start", type=int, default=0, metavar="ROUNDS",
+                    help="only time starting worker pools (spawn vs fork server), ROUNDS times each")
     args = ap.parse_args()
+    if args.pool_start:
+        pool_start(args.pool_start)
+        return
 
     cfg = MetricsConfig(friction=0.5, edges=args.edges)
     cmd = (f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} "

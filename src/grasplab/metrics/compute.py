@@ -297,8 +297,8 @@ def _pool_context() -> multiprocessing.context.BaseContext:
 
     Neither forks the caller's live process (its BLAS threads, a MuJoCo model). The forkserver is
     a fresh interpreter started by the first pool (about a second, importing grasplab.metrics
-    once); every later pool forks its workers from it in milliseconds instead of starting new
-    interpreters (measured 0.18 s vs 4-5 s per pool of 2 on the loaded 2-core machine).
+    once); every later pool forks its workers from it instead of starting new interpreters
+    (a pool of 2 in 0.3-0.4 s instead of 1.9-2.6 s on the loaded 2-core machine, BENCHMARKS.md).
     """
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
