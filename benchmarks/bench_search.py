@@ -121,19 +121,16 @@ def study(a) -> None:
 
     import pandas as pd
 
-    from grasplab.experiments.improvement import improvement_study
+    from grasplab.experiments.improvement import experience_model, improvement_study
     from grasplab.hands import Grasp
 
     run = Path(a.study)
-    exp = pd.read_csv(run / "experience.csv")
-    X = exp[list(METRIC_NAMES)].to_numpy(dtype=float)
-    y = (exp["successes"] / exp["trials"] >= 0.8).astype(int).to_numpy()
-    model = FittedModel(make_pipeline().fit(X, y), tuple(METRIC_NAMES), 0.5, 0.05, 0.8, str(run), len(y))
+    model = experience_model(pd.read_csv(run / "experience.csv"), source=str(run))
     gdf = pd.read_parquet(run / "grasps.parquet")
     grasps = [Grasp(str(r.grasp_id), str(r.object), [r.x, r.y, r.z], [r.qw, r.qx, r.qy, r.qz], spread=float(r.spread))
               for r in gdf.itertuples()]
     objects = {o: builtin_object(o) for o in sorted(gdf["object"].unique())}
-    print(f"model on {len(y)} rows ({int(y.sum())} good); {len(grasps)} candidate seeds; {load()}", flush=True)
+    print(f"model on {model.n_train} rows; {len(grasps)} candidate seeds; {load()}", flush=True)
     t = time.perf_counter()
     res = improvement_study(model, grasps, objects, barrett_hand(), a.out, n_seeds=a.seeds, budget=a.budget,
                             trials=a.trials, seed=a.seed, workers=2)

@@ -9,7 +9,14 @@ import pytest
 from grasplab.cli import main
 from grasplab.errors import SearchError
 from grasplab.experiments.grasp_metrics import compute_grasp_metrics
-from grasplab.experiments.improvement import GraspScorer, improvement_study, pc_map, run_improve, select_seeds
+from grasplab.experiments.improvement import (
+    GraspScorer,
+    experience_model,
+    improvement_study,
+    pc_map,
+    run_improve,
+    select_seeds,
+)
 from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
 from grasplab.geometry import builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle
@@ -152,3 +159,17 @@ def test_tiny_table5_study(setup, tmp_path):
         improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
     with pytest.raises(SearchError, match="no model of them"):
         improvement_study(setup["model"], setup["grasps"], {}, setup["hand"], tmp_path / "y")
+
+
+def test_experience_model_from_a_reproduction_table(setup):
+    t = setup["table"].copy()
+    t["trials"] = 10
+    t["successes"] = np.where(t.volume_enclosed > t.volume_enclosed.median(), 9, 2)
+    m = experience_model(t, source="test")
+    assert m.feature_names == tuple(METRIC_NAMES) and m.n_train == len(t)
+    ev = GraspScorer(m, setup["hand"], setup["obj"], grasper=setup["scorer"].grasper)(setup["grasps"][:5])
+    assert ev.valid.all()
+    with pytest.raises(SearchError, match="missing columns"):
+        experience_model(t.drop(columns=["successes"]))
+    with pytest.raises(SearchError, match="needs good and bad"):
+        experience_model(t.assign(successes=0))

@@ -38,6 +38,7 @@ from grasplab.experiments.sampling import SAMPLER_SETTINGS
 from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand, write_grasps
 from grasplab.learn.model_io import FittedModel
+from grasplab.learn.pipeline import PipelineSpec, make_pipeline
 from grasplab.metrics import METRIC_NAMES, MetricsConfig
 from grasplab.report import HtmlReport, figures
 from grasplab.search import (
@@ -54,7 +55,8 @@ from grasplab.sim import read_results, render_grasp, simulate
 from grasplab.sim.autograsp import AutoGrasper
 
 __all__ = [
-    "GraspScorer", "path_table", "pc_map", "improvement_study", "select_seeds", "run_improve", "success_rates",
+    "GraspScorer", "experience_model", "improvement_study", "path_table", "pc_map", "run_improve", "select_seeds",
+    "success_rates",
 ]
 
 Progress = Callable[[str, int, int], None]
@@ -225,6 +227,39 @@ def _render_pair(hand: Hand, obj: ObjectModel, before: Grasp, after: Grasp, fold
 
 
 # ----------------------------------------------------------------------------- the Table 5 study
+
+
+def experience_model(experience: pd.DataFrame, spec: PipelineSpec = PipelineSpec(), label_threshold: float = 0.8,
+                     source: str = "") -> FittedModel:
+    """The pipeline a study searches with, fitted on an experience table (one row per grasp).
+
+    Args:
+        experience: columns ``METRIC_NAMES``, ``successes`` and ``trials`` (e.g. the
+            ``experience.csv`` of ``grasplab reproduce goins``); rows with a missing metric are
+            dropped.
+        spec: the pipeline (default: z-score → significant metrics → PCA → Laplace-probit GP).
+        label_threshold: success rate at or above which a grasp is good (paper: 0.8).
+        source: where the table came from (kept in the model).
+
+    Returns:
+        The :class:`FittedModel`; its ``decision_threshold`` is a nominal 0.5 and ``target_fpr``
+        NaN (the searches compare P(good) with their own target, not with a decision threshold).
+
+    Raises:
+        SearchError: a missing column, or not both good and bad rows.
+    """
+    need = [*METRIC_NAMES, "successes", "trials"]
+    missing = [c for c in need if c not in experience.columns]
+    if missing:
+        raise SearchError(f"experience table {source or ''}: missing columns {missing}; needs {need}")
+    df = experience.dropna(subset=list(METRIC_NAMES))
+    df = df[df["trials"] > 0]
+    y = (df["successes"] / df["trials"] >= label_threshold).astype(int).to_numpy()
+    if len(set(y)) < 2:
+        raise SearchError(f"experience table {source or ''}: needs good and bad grasps at success rate "
+                          f"{label_threshold}, has {int(y.sum())} good of {len(y)}")
+    pipe = make_pipeline(spec).fit(df[list(METRIC_NAMES)].to_numpy(dtype=float), y)
+    return FittedModel(pipe, tuple(METRIC_NAMES), 0.5, float("nan"), label_threshold, source, len(y))
 
 
 def _parse_method(key: str, objective: Objective) -> tuple[str, Objective]:
