@@ -64,6 +64,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=32)
     ap.add_argument("--budget", type=int, default=500)
     ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--methods", default="alg1,cmaes,cem", help="study methods, e.g. alg1,cmaes+lcb")
     a = ap.parse_args()
     if a.study:
         study(a)
@@ -132,8 +133,8 @@ def study(a) -> None:
     objects = {o: builtin_object(o) for o in sorted(gdf["object"].unique())}
     print(f"model on {model.n_train} rows; {len(grasps)} candidate seeds; {load()}", flush=True)
     t = time.perf_counter()
-    res = improvement_study(model, grasps, objects, barrett_hand(), a.out, n_seeds=a.seeds, budget=a.budget,
-                            trials=a.trials, seed=a.seed, workers=2)
+    res = improvement_study(model, grasps, objects, barrett_hand(), a.out, methods=tuple(a.methods.split(",")),
+                            n_seeds=a.seeds, budget=a.budget, trials=a.trials, seed=a.seed, workers=2)
     print(json.dumps({m: {k: v for k, v in e.items() if k != "per_object"} for m, e in res.items()}, indent=1))
     print(f"study wall time {time.perf_counter() - t:.1f} s; {load()}; report {Path(a.out) / 'report.html'}")
 
