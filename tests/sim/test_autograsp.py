@@ -107,3 +107,15 @@ def test_a_joint_stops_only_where_its_motion_pushes_a_touching_link_into_the_obj
             assert into and max(into) > 0, f"{g.grasp_id}: {r.joint_names[j]} stopped but is not blocked"
             checked += 1
     assert checked >= 20  # 12 proximal stops (side) + 18 whole-finger stops (above)
+
+
+def test_a_finger_sweeping_just_above_the_table_still_closes_fully():
+    # f1 sweeps nearly parallel to the table a fraction of a millimetre above it: the conservative
+    # steps are tiny, and with too timid secant steps the closing ran out of iterations with f1
+    # stuck at 85 degrees touching nothing
+    g = Grasp("graze", "soda_can", [0.3393647716684213, -0.08562448102289584, 0.06877195548501636],
+              [0.6365791449292642, -0.45422186203149517, -0.5419248103313238, 0.30784247959163624],
+              spread=3.0524696104608338)
+    r = AutoGrasper(barrett_hand(), builtin_object("soda_can"), batch=1).close_grasp(g)
+    assert r.feasible and r.converged and r.n_contacts == 0
+    assert np.allclose(r.joint_values, r.joint_limits[:, 1])

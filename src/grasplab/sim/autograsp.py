@@ -46,6 +46,12 @@ _CYLINDER = int(mujoco.mjtGeom.mjGEOM_CYLINDER)
 _BOX = int(mujoco.mjtGeom.mjGEOM_BOX)
 _SPHERE = int(mujoco.mjtGeom.mjGEOM_SPHERE)
 _HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
+# A secant step toward contact (time to reach the surface at the last observed approach rate)
+# may be at most this many conservative-advancement steps (distance / fastest point speed). At 4,
+# a fingertip sweeping nearly parallel to the table a fraction of a millimetre above it advanced
+# by ~1 mrad a step and could stop mid-air at max_iterations (3 of 900 benchmark grasps); at 16
+# all 900 converge, p99 iterations 103 -> 77, and every other grasp ends within 0.02 deg.
+_SECANT_CLIP = 16.0
 
 
 @dataclass(frozen=True)
@@ -586,7 +592,7 @@ class AutoGrasper:
             rate = np.where(seen, (dg_prev - dg) / np.where(tl > 0, tl, 1.0), 0.0)
             sec = seen & (rate > 0)
             guess = np.where(sec, (dg - 0.5 * tol) / np.where(sec, rate, 1.0), cons)
-            tau_g = np.where(mv, np.clip(guess, cons, 4.0 * cons), np.inf)
+            tau_g = np.where(mv, np.clip(guess, cons, _SECANT_CLIP * cons), np.inf)
             tau_f = np.where(self.GG[None], tau_g[:, :, None], np.inf).min(axis=1)  # (B, F)
             vmax = np.where(self.JG[None], (active * self.speed)[:, :, None], 0.0).max(axis=1)  # (B, F)
             tmax = p.max_step / np.where(vmax > 0, vmax, 1.0)
