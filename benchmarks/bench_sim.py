@@ -1,33 +1,50 @@
 """Goins trials/s on the nine built-in objects, and the runner's overhead over raw MuJoCo.
 
 Run: .venv/bin/python benchmarks/bench_sim.py [--trials N] [--workers W] [--part throughput|overhead|all]
+     [--baseline-src DIR]
 
-throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet shards
-    included) on 13 fixed grasps per object (side grasps from four sides at 30/50/70 % height,
+throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet shards)
+    on 13 fixed grasps per object (side grasps from four sides at 30/50/70 % height,
     palm 22 mm off the bounding box, and one from above); many are infeasible on the flat and
     wide objects, which costs ~1 ms each, so two rates are printed: all trials / wall time and
     executed (not infeasible) trials / the same wall time. The second is the one to compare with
-    the >= 50 trials/s target.
+    the >= 50 trials/s target. Besides wall time, the CPU seconds of the run (parent and worker
+    processes) are printed as CPU-ms per executed trial: on a shared machine the wall rate is
+    the CPU the others leave us, the CPU per trial is what the code costs.
+    With ``--baseline-src DIR`` (the ``src`` folder of another checkout, e.g. made by
+    ``git archive <commit> src | tar -x -C /tmp/old``) every object is run twice, once with this
+    checkout and once with DIR first on ``PYTHONPATH``, each in a fresh subprocess, in
+    alternating order, and the ratios new/old of the rates and of CPU per trial are printed.
 overhead: the same trials (a) through ``run_trial`` and (b) replayed from a recording of the
     same trial with bare ``mj_step`` calls (``grasplab.sim.replay``: same model, same start
     state, same controls, ratchet limits and table flag per chunk, same number of steps; the
     final states are checked to be identical), alternated trial by trial in one process (each
     timed run follows an untimed recording run of the same trial, and the order of the two
-    timed runs alternates), so machine load and caches treat both alike. Each trial is timed ``repeats`` times both ways:
-    the ratio of the per-trial minima (the figure; least disturbed by other processes on a
-    shared machine) and the ratio of the sums are printed. The ratio of the summed times is the overhead figure.
+    timed runs alternates), so machine load and caches treat both alike. Each trial is timed
+    ``repeats`` (5) times both ways, by the thread's CPU time (``time.thread_time``: what the
+    process itself spent, not the time other processes held the core) and by wall time. The
+    figure is the ratio of the per-trial CPU minima (the least disturbed of the 5 runs: on a
+    shared machine, other processes on the sibling hyperthread and in the caches still inflate
+    CPU time by several per cent, unevenly); the ratios of CPU sums, of wall sums and of
+    per-trial wall minima are printed beside it.
 The load average is printed with each figure, and the throughput part first measures how many
 cores' worth of CPU the worker processes actually get (the machine is shared).
 """
 
 import argparse
+import json
 import os
+import resource
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
+import grasplab
 from grasplab.geometry import BUILTIN_OBJECTS, builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle, quat_mul
 from grasplab.hands import Grasp, barrett_hand
@@ -81,28 +98,77 @@ def parallel_capacity(workers):
     return workers * one / many
 
 
-def throughput(trials, workers):
+def _cpu():
+    """CPU seconds of this process and of its finished children (worker pools)."""
+    me, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + ch.ru_utime + ch.ru_stime
+
+
+def run_object(name, trials, workers):
+    """One object through ``simulate()``: a dict of wall seconds, CPU seconds and counts.
+
+    pandas and pyarrow are imported first (a one-time cost of ~0.5 s CPU that a run of all
+    nine objects in one process pays once, not once per object)."""
+    import pandas  # noqa: F401
+    import pyarrow.parquet  # noqa: F401
+
     hand = barrett_hand()
+    obj = builtin_object(name)
+    out = tempfile.mkdtemp()
+    c0 = _cpu()
+    s = simulate(grasp_set(obj), hand, obj, out, trials=trials, workers=workers, batch_size=10)
+    cpu = _cpu() - c0
+    shutil.rmtree(out)
+    return {"object": name, "seconds": s.seconds, "cpu": cpu, "total": s.new_trials,
+            "executed": s.trials - s.infeasible, "success": s.success, "failure": s.failure,
+            "infeasible": s.infeasible, "sim_error": s.sim_error}
+
+
+def _report(label, runs):
+    secs = sum(r["seconds"] for r in runs)
+    cpu = sum(r["cpu"] for r in runs)
+    ex = sum(r["executed"] for r in runs)
+    tot = sum(r["total"] for r in runs)
+    ok = sum(r["success"] for r in runs)
+    print(f"{label}: {tot / secs:.1f} Goins trials/s (all), {ex / secs:.1f} executed trials/s ({ex} of {tot} "
+          f"executed, {ok} successes, {secs:.1f} s wall); CPU {cpu:.1f} s = {cpu / ex * 1e3:.1f} CPU-ms per executed "
+          f"trial, {load()}")
+    return ex / secs, cpu / ex
+
+
+def throughput(trials, workers, baseline=None):
     print(f"throughput, {trials} trials per grasp, {workers} workers, {load()}; "
           f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now")
-    total = executed = 0
-    secs = 0.0
-    for name in BUILTIN_OBJECTS:
-        obj = builtin_object(name)
-        out = tempfile.mkdtemp()
-        s = simulate(grasp_set(obj), hand, obj, out, trials=trials, workers=workers, batch_size=10)
-        shutil.rmtree(out)
-        ran = s.trials - s.infeasible
-        total += s.new_trials
-        executed += ran
-        secs += s.seconds
-        print(f"  {name:15s} {s.seconds:6.2f} s  executed {ran:4d} ({ran / s.seconds:5.1f}/s)  success {s.success}"
-              f"  failure {s.failure}  infeasible {s.infeasible}  sim_error {s.sim_error}")
-    print(f"ALL: {total / secs:.1f} Goins trials/s (all), {executed / secs:.1f} executed trials/s "
-          f"({executed} of {total} executed, {secs:.1f} s) with {workers} workers, {load()}")
+    if baseline is None:
+        runs = []
+        for name in BUILTIN_OBJECTS:
+            r = run_object(name, trials, workers)
+            runs.append(r)
+            print(f"  {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d} ({r['executed'] / r['seconds']:5.1f}/s)"
+                  f"  success {r['success']}  failure {r['failure']}  infeasible {r['infeasible']}  sim_error {r['sim_error']}")
+        _report("ALL", runs)
+    else:
+        here = str(Path(__file__).resolve().parents[1] / "src")
+        runs = {"new": [], "old": []}
+        for k, name in enumerate(BUILTIN_OBJECTS):
+            for which in (("new", "old") if k % 2 == 0 else ("old", "new")):
+                env = dict(os.environ, PYTHONPATH=here if which == "new" else str(baseline))
+                cmd = [sys.executable, __file__, "--part", "object", "--object", name, "--trials", str(trials),
+                       "--workers", str(workers)]
+                r = json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout.splitlines()[-1])
+                runs[which].append(r)
+                print(f"  {which} {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d}  success {r['success']}"
+                      f"  failure {r['failure']}  infeasible {r['infeasible']}  sim_error {r['sim_error']}"
+                      f"  CPU {r['cpu']:.2f} s  ({r['grasplab']})", flush=True)
+        rate_new, cpu_new = _report("NEW", runs["new"])
+        rate_old, cpu_old = _report(f"OLD ({baseline})", runs["old"])
+        print(f"new/old: executed trials/s x{rate_new / rate_old:.2f}, CPU per executed trial x{cpu_new / cpu_old:.2f}; "
+              f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now, {load()}")
 
 
-def overhead(rounds, repeats=3):
+def overhead_sums(rounds, round0=0, repeats=5):
+    """Runner and replay times (CPU and wall sums, wall per-trial minima) over the trials of
+    ``rounds`` rounds starting at ``round0``."""
     from grasplab.sim import replay  # new in this version
 
     hand = barrett_hand()
@@ -111,39 +177,69 @@ def overhead(rounds, repeats=3):
         sc = Scene(hand, builtin_object(name))
         g = grasp_set(sc.obj)[4]  # side grasp from -x at 50 % height: feasible on all four
         cases.append((sc, g))
-    print(f"overhead, {rounds} rounds x {len(cases)} grasps x 2 trials x {repeats} repeats, {load()}")
-    sums = {"run": 0.0, "raw": 0.0}
-    mins = {"run": 0.0, "raw": 0.0}
-    steps = 0
-    for r in range(rounds):
+    res = {f"{k}_{w}": 0.0 for k in ("cpu", "wall", "min", "cpumin") for w in ("run", "raw")}
+    res["steps"] = 0
+    for r in range(round0, round0 + rounds):
         for sc, g in cases:
             for t in range(2):
                 seed = trial_seed(r, g.id, t)
                 rec = []
                 run_trial(sc, g, GoinsProtocol(), t, seed, record=rec)  # untimed: the recording
                 best = {"run": np.inf, "raw": np.inf}
+                cbest = {"run": np.inf, "raw": np.inf}
                 for k in range(repeats):
                     # every timed run follows a run of the same trial (warm caches); order alternates
                     for which in (("run", "raw") if k % 2 == 0 else ("raw", "run")):
-                        t0 = time.perf_counter()
+                        c0, t0 = time.thread_time(), time.perf_counter()
                         if which == "run":
                             row = run_trial(sc, g, GoinsProtocol(), t, seed)
-                            dt = time.perf_counter() - t0
+                            dt, dc = time.perf_counter() - t0, time.thread_time() - c0
                             end = sc.data.qpos.copy()
                         else:
                             n = replay(sc, rec)
-                            dt = time.perf_counter() - t0
+                            dt, dc = time.perf_counter() - t0, time.thread_time() - c0
                             end_raw = sc.data.qpos.copy()
-                        sums[which] += dt
+                        res[f"wall_{which}"] += dt
+                        res[f"cpu_{which}"] += dc
                         best[which] = min(best[which], dt)
+                        cbest[which] = min(cbest[which], dc)
                     if n != row["steps"] or not np.array_equal(end, end_raw):
                         raise SystemExit(f"replay of {g.id}/{t} differs from the run: not like-for-like")
-                for w in mins:
-                    mins[w] += best[w]
-                steps += n
-    print(f"runner {sums['run']:.3f} s vs raw mj_step replay {sums['raw']:.3f} s, same {steps} steps x {repeats} "
-          f"and states: ratio of sums {sums['run'] / sums['raw']:.3f}, ratio of per-trial minima "
-          f"{mins['run'] / mins['raw']:.3f} ({(mins['run'] / mins['raw'] - 1) * 100:.1f} % overhead), {load()}")
+                for w in best:
+                    res[f"min_{w}"] += best[w]
+                    res[f"cpumin_{w}"] += cbest[w]
+                res["steps"] += int(n) * repeats
+    return res
+
+
+def _overhead_line(label, r):
+    c = r["cpumin_run"] / r["cpumin_raw"]
+    print(f"{label}: runner {r['cpu_run']:.3f} s vs raw mj_step replay {r['cpu_raw']:.3f} s CPU, same {int(r['steps'])} "
+          f"steps and states: ratio of per-trial CPU minima {c:.3f} ({(c - 1) * 100:.1f} % overhead), of CPU sums "
+          f"{r['cpu_run'] / r['cpu_raw']:.3f}; wall: ratio of sums {r['wall_run'] / r['wall_raw']:.3f}, of per-trial "
+          f"minima {r['min_run'] / r['min_raw']:.3f}; {load()}")
+
+
+def overhead(rounds, baseline=None):
+    print(f"overhead, {rounds} rounds x 4 grasps x 2 trials x 5 repeats, {load()}")
+    if baseline is None:
+        _overhead_line("ALL", overhead_sums(rounds))
+        return
+    here = str(Path(__file__).resolve().parents[1] / "src")
+    tot = {}
+    for r in range(rounds):
+        for which in (("new", "old") if r % 2 == 0 else ("old", "new")):
+            env = dict(os.environ, PYTHONPATH=here if which == "new" else str(baseline))
+            cmd = [sys.executable, __file__, "--part", "overhead-round", "--rounds", str(r)]
+            res = json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout.splitlines()[-1])
+            _overhead_line(f"  round {r} {which}", res)
+            acc = tot.setdefault(which, dict.fromkeys(res, 0.0))
+            for k, v in res.items():
+                acc[k] += v
+    _overhead_line("NEW", tot["new"])
+    _overhead_line(f"OLD ({baseline})", tot["old"])
+    print(f"new/old: runner CPU x{tot['new']['cpu_run'] / tot['old']['cpu_run']:.3f}, replay CPU "
+          f"x{tot['new']['cpu_raw'] / tot['old']['cpu_raw']:.3f} (same trials), {load()}")
 
 
 def main():
@@ -151,12 +247,23 @@ def main():
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--part", choices=("throughput", "overhead", "all"), default="all")
+    ap.add_argument("--part", choices=("throughput", "overhead", "all", "object", "overhead-round"), default="all")
+    ap.add_argument("--baseline-src", type=Path, default=None,
+                    help="src folder of another checkout to run side by side")
+    ap.add_argument("--object", default=None, help="(--part object) one object, JSON result on stdout")
     a = ap.parse_args()
+    if a.part == "object":
+        r = run_object(a.object, a.trials, a.workers)
+        r["grasplab"] = str(Path(grasplab.__file__).parent)
+        print(json.dumps(r))
+        return
+    if a.part == "overhead-round":  # child of --baseline-src: one round (index --rounds), JSON on stdout
+        print(json.dumps(overhead_sums(1, round0=a.rounds)))
+        return
     if a.part in ("throughput", "all"):
-        throughput(a.trials, a.workers)
+        throughput(a.trials, a.workers, a.baseline_src)
     if a.part in ("overhead", "all"):
-        overhead(a.rounds)
+        overhead(a.rounds, a.baseline_src)
 
 
 if __name__ == "__main__":
