@@ -189,7 +189,7 @@ def pc_map(model: FittedModel, result: SearchResult, n: int = 60) -> dict | None
     keep = np.r_[True, np.any(np.diff(xy, axis=0) != 0, axis=1)]  # drop rounds where the best stayed
     xy = xy[keep]
     train = np.asarray(gp.X_train_)
-    labels = (np.asarray(gp._y_pm) > 0).astype(float)  # the GP keeps its training labels as ±1 only
+    labels = (np.asarray(gp.y_train_) == gp.classes_[1]).astype(float)
     both = np.vstack([train[:, :2], xy[:, :2]])
     lo, hi = both.min(0), both.max(0)
     pad = 0.08 * np.maximum(hi - lo, 1e-9)

@@ -256,6 +256,7 @@ class GPClassifier(_GPBase, ClassifierMixin, BaseEstimator):
         length_scale_: (d,) fitted ℓ. signal_std_: fitted σ_f. mean_: fitted constant mean.
         log_marginal_likelihood_: the approximate log marginal likelihood at the fit.
         classes_: (2,) the class labels; ``classes_[1]`` is the positive ("good") class.
+        y_train_: (n,) the training labels as given (``X_train_``'s rows).
     """
 
     def __init__(
@@ -312,6 +313,7 @@ class GPClassifier(_GPBase, ClassifierMixin, BaseEstimator):
         with _blas_threads(X.shape[0]):
             ell, sf, mean, post = self._fit_hyperparameters(X)
         self._store(X, ell, sf, mean, post)
+        self.y_train_ = y.copy()
         return self
 
     def decision_function(self, X):

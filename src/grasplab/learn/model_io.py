@@ -85,7 +85,7 @@ def _step_to_json(name: str, step) -> dict:
                 "components": _arr(step.components_), "explained_variance": _arr(step.explained_variance_),
                 "explained_variance_ratio": _arr(step.explained_variance_ratio_)}
     if isinstance(step, GPClassifier):
-        labels = step.classes_[(step._y_pm > 0).astype(int)]
+        labels = np.asarray(step.y_train_)
         return {"name": name, "type": "gp_classifier", "inference": step.inference, "likelihood": step.likelihood,
                 "length_scale": _arr(step.length_scale_), "signal_std": step.signal_std_, "mean": step.mean_,
                 "log_marginal_likelihood": step.log_marginal_likelihood_,
