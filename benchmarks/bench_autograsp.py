@@ -248,7 +248,13 @@ if __name__ == "__main__":
     ap.add_argument("--no-throughput", action="store_true")
     ap.add_argument("--no-closed-form", action="store_true",
                     help="every wrench hull through qhull (the code before the closed-form three-contact hull)")
+    ap.add_argument("--secant-clip", type=float, default=None,
+                    help="autograsp's secant step limit (4 before this session's change, now 16)")
     a = ap.parse_args()
+    if a.secant_clip is not None:
+        import grasplab.sim.autograsp as AG
+
+        AG._SECANT_CLIP = a.secant_clip
     if a.no_closed_form:
         import grasplab.metrics.wrench as W
 
