@@ -29,8 +29,9 @@ candidate. A configuration that is not in general position shows up as a tie (a 
 normal-cone margin or a PP gap that is zero to within ``TIE``) or as an ill-conditioned B; then
 the caller falls back to qhull. The volume of the pyramid over each facet (apex g) has a closed
 form from the same determinants (the blocks of x are orthogonal coordinate pairs), so neither
-hull nor triangulation is built: microseconds instead of qhull's milliseconds, and exact to
-rounding where qhull's result is exact to its joggle.
+hull nor triangulation is built: about half of qhull's time for 8 cone edges (numpy call
+overhead, ~100 small vectorised operations, is most of what is left), and exact to rounding
+where the joggled qhull hull is exact to its joggle (~1e-8 relative).
 """
 
 from __future__ import annotations
@@ -51,15 +52,6 @@ TIE = 1e-9
 
 _PERMS = np.array([(0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)])
 _PAIRS = np.array([(1, 2, 0), (0, 2, 1), (0, 1, 2)])  # (i, j) whole polygons, k the third
-
-
-def _det3(m: np.ndarray) -> np.ndarray:
-    """Determinants of (..., 3, 3) matrices, elementwise over the leading axes."""
-    return (
-        m[..., 0, 0] * (m[..., 1, 1] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 1])
-        - m[..., 0, 1] * (m[..., 1, 0] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 0])
-        + m[..., 0, 2] * (m[..., 1, 0] * m[..., 2, 1] - m[..., 1, 1] * m[..., 2, 0])
-    )
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
