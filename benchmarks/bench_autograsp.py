@@ -74,6 +74,18 @@ def throughput(n):
             hull_t[0] += time.perf_counter() - t
 
     C.wrench_space_checked = timed
+    import grasplab.metrics.wrench as W
+
+    closed_form = W.three_cone_quality
+    tries = [0, 0]  # three-contact hulls tried by the closed form, and solved by it
+
+    def counted(*a, **k):
+        res = closed_form(*a, **k)
+        tries[0] += 1
+        tries[1] += res is not None
+        return res
+
+    W.three_cone_quality = counted
     tot = close_t = hull_all = 0.0
     count = complete = 0
     print(f"throughput: {n} grasps per object, 1 process, {load()}")
@@ -106,6 +118,8 @@ def throughput(n):
         count += n
         complete += ok
     C.wrench_space_checked = orig
+    W.three_cone_quality = closed_form
+    print(f"three-contact wrench hulls: {tries[0]}, by the closed form {tries[1]} (others: qhull)")
     print(f"ALL: {count / tot:.0f} grasps/s ({count} grasps, {complete} with all twelve metrics); per grasp "
           f"{tot / count * 1e3:.2f} ms = closing {close_t / count * 1e3:.2f} ms ({close_t / tot:.0%}) + wrench hulls "
           f"{hull_all / count * 1e3:.2f} ms ({hull_all / tot:.0%}) + rest {(tot - close_t - hull_all) / count * 1e3:.2f} ms; {load()}")
