@@ -176,8 +176,11 @@ def main() -> None:
         # ---- all twelve metrics, before / after alternating
         best = {"after": (np.inf, 0.0), "before": (np.inf, 0.0)}
         tables = {}
+        # the closed form is switched off in this process only: with workers the "before" run
+        # would be the new code again, so it is measured with one process only
+        modes = ("after", "before") if args.workers == 1 else ("after",)
         for _ in range(args.repeats):
-            for mode in ("after", "before"):
+            for mode in modes:
                 wrench_module.three_cone_quality = real_closed if mode == "after" else (lambda *a, **k: None)
                 wrench_module._cones_quality = timed_quality
                 clock[0] = 0.0
@@ -192,23 +195,27 @@ def main() -> None:
                     best[mode] = (elapsed, clock[0])
         for t in tables.values():
             assert t.n_failed == 0 and np.isfinite(t.values).all()
+        procs = f"{args.workers} process{'es' if args.workers > 1 else ''}"
+        ta, ha = best["after"]
+        rate_a = n / ta
+        verdict = "target 1,000 met" if rate_a >= 1000 else "target 1,000 NOT met"
+        value = f"{rate_a:,.0f} grasps/s ({verdict})"
+        if args.workers != 1:
+            value += f", pool start included; {_load()}"
+            rows.append((f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}", value))
+            print(f"# {label}: {n} grasps, {ta / n * 1e3:.3f} ms/grasp, {_load()}")
+            continue
+        tb, hb = best["before"]
         drift = np.nanmax(np.abs(tables["after"].values - tables["before"].values)
                           / np.maximum(np.abs(tables["before"].values), 1e-300), axis=0)
-        procs = f"{args.workers} process{'es' if args.workers > 1 else ''}"
-        (ta, ha), (tb, hb) = best["after"], best["before"]
-        rate_a, rate_b = n / ta, n / tb
-        verdict = "target 1,000 met" if rate_a >= 1000 else "target 1,000 NOT met"
-        value = f"{rate_a:,.0f} grasps/s ({verdict}), before {rate_b:,.0f} grasps/s: x{tb / ta:.2f}"
-        if args.workers == 1:
-            value += (f"; {ta / n * 1e3:.2f} ms/grasp = wrench hull {ha / n * 1e3:.2f} ms ({100 * ha / ta:.0f} %) + rest "
-                      f"{(ta - ha) / n * 1e3:.2f} ms (before: hull {hb / n * 1e3:.2f} ms)")
-        value += f"; max relative change of epsilon {drift[9]:.1e}, wrench volume {drift[10]:.1e}; {_load()}"
+        value += (f", before {n / tb:,.0f} grasps/s: x{tb / ta:.2f}; {ta / n * 1e3:.2f} ms/grasp = wrench hull "
+                  f"{ha / n * 1e3:.2f} ms ({100 * ha / ta:.0f} %) + rest {(ta - ha) / n * 1e3:.2f} ms (before: hull "
+                  f"{hb / n * 1e3:.2f} ms); max relative change of epsilon {drift[9]:.1e}, wrench volume "
+                  f"{drift[10]:.1e}; {_load()}")
         rows.append((f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}", value))
         print(f"# {label}: {n} grasps, after {ta / n * 1e3:.3f} ms/grasp, before {tb / n * 1e3:.3f} ms/grasp, "
               f"force closure {np.mean(tables['after'].force_closure):.0%}, {_load()}")
 
-        if args.workers != 1:
-            continue
         # ---- the wrench hull alone, same wrench sets, four computations
         sets = []
         for g in contacts:
