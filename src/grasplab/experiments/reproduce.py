@@ -36,7 +36,6 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_all_start_methods, get_context
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from grasplab.data import PAPER_COUNTS, experience_from_frame, write_frame
@@ -52,7 +51,7 @@ from grasplab.hands.grasp import _parse_preshape
 from grasplab.metrics import METRIC_NAMES
 from grasplab.sim import read_results, simulate
 
-__all__ = ["QUICK", "reproduce_goins", "verdicts"]
+__all__ = ["QUICK", "load_design", "reproduce_goins", "verdicts"]
 
 SUMMARY_VERSION = 1
 QUICK = {"grasps": 180, "trials": 5, "repeats": 20, "curve_repeats": 5}
