@@ -175,3 +175,22 @@ def test_paired_bars_with_missing_values_and_errors(tmp_path):
 def test_paired_bars_rejects_bad_input(tmp_path, kw, match):
     with pytest.raises(ReportError, match=match):
         F.plot_paired_bars(path=tmp_path / "b.png", xlabel="x", title="t", **kw)
+
+
+def test_xy_series_paper_beside_run(tmp_path):
+    out = F.plot_xy_series({"paper": ([0.05, 0.1, 0.15], [0.38, 0.5, 0.58], None),
+                            "simulation": ([0.05, 0.1, 0.15], [0.7, 0.8, 0.85], [0.01, 0.01, 0.02])},
+                           tmp_path / "xy.png", "FPR", "TPR", "operating points", dashed=["paper"],
+                           marks={"paper crossover": 0.1}, ylim=(0, 1))
+    assert_png(out)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(series={}), "no series"),
+    (dict(series={"a": ([1, 2], [1], None)}), "expected shape"),
+    (dict(series={"a": ([1, 2], [1, 2], None)}, dashed=["b"]), "no series named"),
+    (dict(series={"a": ([1], [1])}), "expected"),
+])
+def test_xy_series_rejects_bad_input(tmp_path, kw, match):
+    with pytest.raises(ReportError, match=match):
+        F.plot_xy_series(path=tmp_path / "b.png", xlabel="x", ylabel="y", title="t", **kw)

@@ -687,3 +687,62 @@ def plot_before_after(pairs: Sequence[tuple[str | Path, str | Path]], path: str 
         if title:
             fig.suptitle(wrap_title(title, fig.get_figwidth()))
         return save_figure(fig, path)
+
+
+def plot_xy_series(
+    series: Mapping[str, tuple[Sequence[float], Sequence[float], Sequence[float] | None]],
+    path: str | Path,
+    xlabel: str,
+    ylabel: str,
+    title: str,
+    *,
+    dashed: Sequence[str] = (),
+    marks: Mapping[str, float] | None = None,
+    ylim: tuple[float, float] | None = None,
+) -> Path:
+    """Lines of (x, y ± SE) per series, for numbers known only at a few points (e.g. the paper's).
+
+    Args:
+        series: name -> (x (k,), y (k,), se (k,) or None); each drawn with markers, SEs as error bars.
+        path: PNG to write.
+        xlabel: label of the x axis.
+        ylabel: label of the y axis.
+        title: figure title.
+        dashed: names of series drawn dashed with hollow markers (e.g. the paper's values).
+        marks: label -> x of vertical guide lines (e.g. the paper's crossover).
+        ylim: y-axis limits; default from the data.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ReportError: no series, mismatched lengths, non-numeric input, or an unwritable file.
+    """
+    if not series:
+        raise ReportError("series: nothing to plot (no series)")
+    unknown = sorted(set(dashed) - set(series))
+    if unknown:
+        raise ReportError(f"dashed: no series named {unknown}; series: {list(series)}")
+    data = {}
+    for name, triple in series.items():
+        if len(triple) != 3:
+            raise ReportError(f"series[{name!r}]: expected (x, y, se or None)")
+        x = _array(f"series[{name!r}] x", triple[0], 1)
+        y = _array(f"series[{name!r}] y", triple[1], 1, (x.shape[0],))
+        se = None if triple[2] is None else _array(f"series[{name!r}] se", triple[2], 1, (x.shape[0],))
+        data[name] = (x, y, se)
+    colours = model_colours(list(data))
+    with styled():
+        fig = new_figure((7.0, 4.8))
+        ax = fig.add_subplot()
+        for (name, (x, y, se)), colour in zip(data.items(), colours):
+            hollow = name in dashed
+            ax.errorbar(x, y, yerr=se, color=colour, linestyle="--" if hollow else "-", marker="o", markersize=5,
+                        markerfacecolor="white" if hollow else colour, capsize=3, linewidth=1.5, label=name)
+        for label, xv in (marks or {}).items():
+            ax.axvline(xv, color=GUIDE, linestyle=":", linewidth=1.2, label=label)
+        ax.set(xlabel=xlabel, ylabel=ylabel, title=wrap_title(title, fig.get_figwidth()))
+        if ylim is not None:
+            ax.set_ylim(*ylim)
+        ax.legend(loc="best", frameon=True, framealpha=0.9)
+        return save_figure(fig, path)
