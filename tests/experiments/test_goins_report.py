@@ -49,6 +49,8 @@ def test_verdict_section_reflects_the_numbers(tmp_path, paper_summary):
     assert f"{n_hold} of {len(CLAIMS)} claims hold." in html
     assert html.count("&#10008; does not hold") == sum(v["holds"] is False for v in s["verdicts"])
     assert "best single-metric AUC: skewness 0.900" in _text(html)
+    assert (tmp_path / "figures" / "fig5_operating_points.png").stat().st_size > 0
+    assert (tmp_path / "figures" / "fig7_vs_paper.png").stat().st_size > 0
     v = pd.read_csv(tmp_path / "verdicts.csv")
     assert list(v["holds"]) == [d["holds"] for d in s["verdicts"]]
 

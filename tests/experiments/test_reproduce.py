@@ -53,7 +53,8 @@ def test_sampler_is_deterministic_and_collision_free(hand):
 def test_every_stage_writes_consistent_artifacts(run):
     out, s = run
     for name in ("grasps.parquet", "metrics.parquet", "summary.json", "analysis/summary.json", "report.html",
-                 "analysis/report.html", "sim/martini_glass/run.json", "figures/table4_auc.png", *TABLES):
+                 "analysis/report.html", "sim/martini_glass/run.json", "figures/table4_auc.png",
+                 "figures/fig5_operating_points.png", "figures/fig7_vs_paper.png", *TABLES):
         assert (out / name).stat().st_size > 0, name
     disk = json.loads((out / "summary.json").read_text())
     assert disk == json.loads(json.dumps(s, default=float))

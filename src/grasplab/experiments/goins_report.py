@@ -25,6 +25,7 @@ from grasplab.experiments import goins_paper as paper
 from grasplab.experiments.goins_verdicts import cumulative_variance_line_correlation
 from grasplab.report import figures
 from grasplab.report.html import HtmlReport
+from grasplab.report.style import PALETTE
 from grasplab.report.tables import with_se
 
 __all__ = ["PAPER_OBJECT", "comparison_tables", "improvement_table", "write_goins_report"]
@@ -271,6 +272,43 @@ def comparison_tables(summary: dict, analysis: dict, rates: np.ndarray | None = 
     return t
 
 
+def _fig5_points(analysis: dict, path: Path) -> Path | None:
+    """TPR at the FPR levels, GP and grasp energy, paper (dashed) beside the run (± SE)."""
+    sig = _model(analysis, "significant")
+    energy = next((m for m in analysis["screen"] if m["metric"] == "grasp_energy"), None)
+    if sig is None or energy is None:
+        return None
+    levels = ["0.05", "0.1", "0.15"]
+    x = [float(v) for v in levels]
+    t5, t10, t15, _ = paper.TABLE4[9]
+    series = {
+        "paper: GP, 9 significant metrics": (x, [t5, t10, t15], None),
+        "paper: grasp energy threshold": ([0.05, 0.10], [paper.SEC51["energy_tpr"], paper.FIG5["energy_tpr"]], None),
+        f"simulation: {sig['name']}": (x, [_tpr(sig, lv) for lv in levels], [_tpr(sig, lv, 1) for lv in levels]),
+        "simulation: grasp energy threshold": (x, [_tpr(energy, lv) for lv in levels],
+                                               [_tpr(energy, lv, 1) for lv in levels]),
+    }
+    gp_c, en_c = PALETTE[0], PALETTE[1]
+    return figures.plot_xy_series(series, path, "false positive rate", "true positive rate",
+                                  "TPR at fixed FPR: the paper's (dashed) and this run's",
+                                  dashed=[k for k in series if k.startswith("paper")], ylim=(0.0, 1.0),
+                                  colours={k: en_c if "energy" in k else gp_c for k in series})
+
+
+def _fig7_vs_paper(lt: pd.DataFrame | None, path: Path) -> Path | None:
+    """The run's learning curves with the paper's ~300-grasp crossover marked."""
+    if lt is None or lt.empty:
+        return None
+    x = lt["train_size"].to_numpy(float)
+    series = {"simulation: GP (significant)": (x, lt["gp_auc_sim"], lt["gp_auc_sim_se"]),
+              f"simulation: {lt['threshold_metric'].iloc[0]} threshold": (x, lt["threshold_auc_sim"],
+                                                                         lt["threshold_auc_sim_se"])}
+    return figures.plot_xy_series(series, path, "training-set size [grasps]", "test AUC",
+                                  "Learning curves and the paper's crossover",
+                                  marks={f"paper: GP overtakes energy (~{paper.FIG7['crossover_grasps']})":
+                                         float(paper.FIG7["crossover_grasps"])})
+
+
 def _show(frame: pd.DataFrame) -> pd.DataFrame:
     """A frame for display: ``x_sim`` / ``x_sim_se`` merged into "mean ± se"."""
     return with_se(frame, digits=3)
@@ -318,6 +356,9 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
         [f"{r.subset} ({r.metrics_paper} in the paper)" for r in t4.itertuples()],
         {"paper (Table 4)": t4["auc_paper"], "simulation": t4["auc_sim"]}, figs / "table4_auc.png", "GP AUC",
         "GP AUC on metric subsets", errors={"simulation": t4["auc_sim_se"].fillna(0.0)})
+
+    fig5 = _fig5_points(analysis, figs / "fig5_operating_points.png")
+    fig7 = _fig7_vs_paper(tables.get("paper_fig7"), figs / "fig7_vs_paper.png")
 
     n_hold = sum(v["holds"] is True for v in summary["verdicts"])
     n_not = sum(v["holds"] is False for v in summary["verdicts"])
@@ -384,6 +425,10 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     rep.add_heading("ROC curves (paper Fig. 5) and the numbers in the text")
     _figure(rep, adir / "roc.png", "Vertically averaged ROC curves (mean ± SE) of the best single-metric thresholds "
             "and the GP on the significant metrics (this run).")
+    if fig5 is not None:
+        rep.add_figure(fig5, "Operating points beside the paper's: TPR at 5/10/15 % FPR of the GP on the significant "
+                       "metrics and of grasp-energy thresholding (paper: Table 4's 9-metric row, §5.1 and Table 3; "
+                       "the paper gives energy at 5 and 10 % only). Simulation ± SE over the splits.")
     rep.add_table(tables["paper_numbers"], caption="Numbers the paper states in its text, beside this run's.",
                   float_format="{:.3f}")
 
@@ -395,6 +440,9 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     rep.add_heading("Learning curve (paper Fig. 7)")
     _figure(rep, adir / "learning_curve.png", "Test AUC against training-set size, GP and single-metric thresholding "
             "(paper: the GP is worse on small sets and better beyond ~300 grasps).")
+    if fig7 is not None:
+        rep.add_figure(fig7, "This run's learning curves with the paper's crossover (the GP overtakes energy "
+                       "thresholding beyond ~300 grasps; the paper's curves are in its Fig. 7 only as a plot).")
     if "paper_fig7" in tables:
         rep.add_table(_show(tables["paper_fig7"]), caption="Learning-curve values (the paper gives only the crossover).",
                       float_format="{:.3f}")

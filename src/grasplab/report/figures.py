@@ -699,6 +699,7 @@ def plot_xy_series(
     dashed: Sequence[str] = (),
     marks: Mapping[str, float] | None = None,
     ylim: tuple[float, float] | None = None,
+    colours: Mapping[str, str] | None = None,
 ) -> Path:
     """Lines of (x, y ± SE) per series, for numbers known only at a few points (e.g. the paper's).
 
@@ -711,6 +712,7 @@ def plot_xy_series(
         dashed: names of series drawn dashed with hollow markers (e.g. the paper's values).
         marks: label -> x of vertical guide lines (e.g. the paper's crossover).
         ylim: y-axis limits; default from the data.
+        colours: optional series name -> colour (e.g. one colour for a model, paper and run).
 
     Returns:
         The path written.
@@ -731,7 +733,7 @@ def plot_xy_series(
         y = _array(f"series[{name!r}] y", triple[1], 1, (x.shape[0],))
         se = None if triple[2] is None else _array(f"series[{name!r}] se", triple[2], 1, (x.shape[0],))
         data[name] = (x, y, se)
-    colours = model_colours(list(data))
+    colours = model_colours(list(data), colours)
     with styled():
         fig = new_figure((7.0, 4.8))
         ax = fig.add_subplot()
