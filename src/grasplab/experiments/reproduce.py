@@ -181,12 +181,12 @@ def reproduce_goins(
 
     Args:
         out_dir: folder of every stage's output (created).
-        quick: QUICK's reductions (grasps per object, trials, repeats) where not given.
+        quick: QUICK's reductions (180 grasps, 5 trials, 20 and 5 splits) where not given.
         seed: seed of the sampler, the trials and the splits.
-        grasps: total grasps (Fig. 2's proportions), or None for Fig. 2's 522 (quick: QUICK's).
-        trials: shake trials per grasp (default 10, quick QUICK's).
-        repeats: 80/20 splits of Tables 3 and 4 (default 100, quick QUICK's).
-        curve_repeats: splits per point of the PCA and learning curves (default 20, quick QUICK's).
+        grasps: total grasps (Fig. 2's proportions), or None for Fig. 2's 522 (quick: 180).
+        trials: shake trials per grasp (default 10, quick 5).
+        repeats: 80/20 splits of Tables 3 and 4 (default 100, quick 20).
+        curve_repeats: splits per point of the PCA and learning curves (default 20, quick 5).
         workers: processes for the trials and the splits.
         resume: continue a run in ``out_dir``: finished stages are skipped, the trials resume
             shard by shard (False: a folder that holds a run is an error). A folder without a
