@@ -457,16 +457,18 @@ def reproduce():
 @click.option("--curve-repeats", default=None, type=int, help="Splits per point of the PCA and learning curves (default 20).")
 @click.option("--workers", default=2, show_default=True, type=int)
 @click.option("--resume", is_flag=True, help="Continue a run in --out, skipping finished stages.")
+@click.option("--improve/--no-improve", default=True, show_default=True,
+              help="Run the Table 5 GP-guided improvement study (32 seeds, budget 500; --quick: 9, 200).")
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Folder of every stage and the report.")
 def reproduce_goins_cmd(quick, seed, grasps, grasps_file, grasps_units, trials, repeats, curve_repeats, workers, resume,
-                        out):
-    """goins-2016 end to end: sample → metrics → shake trials → analysis → report (OUT/report.html)."""
+                        improve, out):
+    """goins-2016 end to end: sample → metrics → shake trials → analysis → improvement → report (OUT/report.html)."""
     from grasplab.experiments.reproduce import reproduce_goins
 
     with _progress() as bar:
         summary = reproduce_goins(out, quick=quick, seed=seed, grasps=grasps, trials=trials, repeats=repeats,
                                   curve_repeats=curve_repeats, workers=workers, resume=resume, grasps_file=grasps_file,
-                                  grasps_units=grasps_units, progress=bar)
+                                  grasps_units=grasps_units, improve=improve, progress=bar)
     s = summary["sample"]
     out_console.print(f"{s['grasps_in_table']} grasps in the table ({s['excluded_no_trials']} without trials, "
                       f"{s['excluded_nan_metrics']} with missing metrics left out): {s['percent_good']:.1f} % good "
@@ -477,6 +479,8 @@ def reproduce_goins_cmd(quick, seed, grasps, grasps_file, grasps_units, trials, 
     for v in summary["verdicts"]:
         t.add_row(v["claim"], {True: "yes", False: "no", None: "n/a"}[v["holds"]], v["evidence"])
     out_console.print(t)
+    if "improvement_error" in summary:
+        out_console.print(f"[yellow]improvement study not run: {summary['improvement_error']}[/yellow]")
     out_console.print(f"timings [s]: {summary['timings']}; load average at start {summary['machine']['load_at_start']}, "
                       f"at the report {summary['machine']['load_at_report']}; report: {Path(out) / 'report.html'}")
 

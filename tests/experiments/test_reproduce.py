@@ -1,6 +1,7 @@
 """The grasp sampler and the end-to-end goins reproduction (tiny: real MuJoCo, metrics and GP)."""
 
 import json
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -10,14 +11,15 @@ import pandas as pd
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments.goins_verdicts import verdicts
+from grasplab.experiments.goins_verdicts import IMPROVEMENT_CLAIMS, improvement_verdicts, verdicts
 from grasplab.experiments.reproduce import load_design, reproduce_goins
 from grasplab.experiments.sampling import sample_grasps
 from grasplab.geometry import builtin_object
 from grasplab.hands import barrett_hand
 from grasplab.sim.autograsp import AutoGrasper
 
-TINY = dict(seed=0, grasps=30, trials=2, repeats=3, curve_repeats=2, objects=("martini_glass", "soap_dispenser"))
+TINY = dict(seed=0, grasps=30, trials=2, repeats=3, curve_repeats=2, objects=("martini_glass", "soap_dispenser"),
+            improve_seeds=2, improve_budget=30)
 TABLES = ("experience.csv", "analysis/metrics.csv", "analysis/gp.csv", "paper_table3.csv", "paper_table4.csv",
           "paper_sample.csv", "paper_numbers.csv", "verdicts.csv", "leave_one_object_out.csv")
 
@@ -58,7 +60,7 @@ def test_every_stage_writes_consistent_artifacts(run):
         assert (out / name).stat().st_size > 0, name
     disk = json.loads((out / "summary.json").read_text())
     assert disk == json.loads(json.dumps(s, default=float))
-    assert set(disk["timings"]) == {"sample", "metrics", "simulate", "table", "analysis", "report"}
+    assert set(disk["timings"]) == {"sample", "metrics", "simulate", "table", "analysis", "improvement", "report"}
     assert disk["skipped"] == []
 
     # % good from the trial rows themselves, independently of the experience table
@@ -91,14 +93,24 @@ def test_every_stage_writes_consistent_artifacts(run):
     loo = pd.read_csv(out / "leave_one_object_out.csv")
     assert set(loo["object"]) == set(TINY["objects"])
 
-    # the verdicts are those of the analysis numbers, in the summary, the CSV and the page
-    assert disk["verdicts"] == verdicts(analysis)
+    # the improvement stage ran (Table 5): every method on the same seeds, shake-tested
+    imp = json.loads((out / "improvement" / "improvement.json").read_text())["improvement"]
+    assert disk["improvement"] == imp and set(imp) == {"alg1", "cmaes", "cem"}
+    assert {e["n"] for e in imp.values()} == {2}
+    assert all(e["mean_evaluations"] <= TINY["improve_budget"] for e in imp.values())
+    t5 = pd.read_csv(out / "paper_table5.csv")
+    np.testing.assert_allclose(t5["alg1"][:5], [imp["alg1"][k] for k in
+                                                ("n", "score_before", "score_after", "success_before", "success_after")])
+    assert "Table 5" in html and "Not run" not in html.split("Table 5")[1].split("Beyond the paper")[0]
+
+    # the verdicts are those of the analysis and study numbers, in the summary, the CSV and the page
+    assert disk["verdicts"] == verdicts(analysis) + improvement_verdicts(imp)
+    assert len(disk["verdicts"]) == len(verdicts(analysis)) + len(IMPROVEMENT_CLAIMS)
     v = pd.read_csv(out / "verdicts.csv", keep_default_na=False)
     assert list(v["claim"]) == [d["claim"] for d in disk["verdicts"]]
     n_hold = sum(d["holds"] is True for d in disk["verdicts"])
     assert f"{n_hold} of {len(disk['verdicts'])} claims hold." in html
     assert html.count("&#10004; holds") == n_hold
-    assert "Not run: this run" in html  # no improvement.json: the Table 5 section says so
 
 
 def test_rerun_refuses_then_resumes_everything(run):
@@ -108,26 +120,39 @@ def test_rerun_refuses_then_resumes_everything(run):
     with pytest.raises(GraspLabError, match="other settings"):
         reproduce_goins(out, workers=2, resume=True, **{**TINY, "trials": 3})
     again = reproduce_goins(out, resume=True, workers=2, **TINY)
-    assert again["skipped"] == ["sample", "metrics", "simulate", "table", "analysis"]
+    assert again["skipped"] == ["sample", "metrics", "simulate", "table", "analysis", "improvement"]
     assert again["sample"] == s["sample"] and again["verdicts"] == s["verdicts"]
 
 
-def test_improvement_section_renders_when_present(run):
-    out, _ = run
-    entry = {"n": 8, "score_before": 0.3, "score_after": 0.6, "success_before": 0.5, "success_after": 0.7, "improved": 2}
-    (out / "improvement").mkdir()
-    (out / "improvement" / "improvement.json").write_text(json.dumps({"improvement": {"pso": entry}}))
-    try:
-        s = reproduce_goins(out, resume=True, workers=2, **TINY)
-        html = (out / "report.html").read_text()
-        assert s["improvement"] == {"pso": entry} and "Not run: this run" not in html
-        t5 = pd.read_csv(out / "paper_table5.csv")
-        np.testing.assert_allclose(t5["paper"], [32, 0.39, 0.68, 0.61, 0.83, 1 / 3])
-        np.testing.assert_allclose(t5["pso"], [8, 0.3, 0.6, 0.5, 0.7, 0.25])
-    finally:
-        (out / "improvement" / "improvement.json").unlink()
-        (out / "improvement").rmdir()
-        (out / "paper_table5.csv").unlink(missing_ok=True)
+def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
+    """A finished study's improvement.json is what the summary, Table 5 and its verdicts show."""
+    out = tmp_path / "copy"
+    shutil.copytree(run[0], out)
+    entry = {"n": 8, "score_before": 0.3, "score_after": 0.6, "success_before": 0.5, "success_after": 0.45, "improved": 2}
+    (out / "improvement" / "improvement.json").write_text(json.dumps({"improvement": {"alg1": entry}}))
+    s = reproduce_goins(out, resume=True, workers=2, **TINY)
+    html = (out / "report.html").read_text()
+    assert s["improvement"] == {"alg1": entry} and "Not run: this run" not in html
+    t5 = pd.read_csv(out / "paper_table5.csv")
+    np.testing.assert_allclose(t5["paper"], [32, 0.39, 0.68, 0.61, 0.83, 1 / 3])
+    np.testing.assert_allclose(t5["alg1"], [8, 0.3, 0.6, 0.5, 0.45, 0.25])
+    assert [v["holds"] for v in s["verdicts"][-3:]] == [True, False, True]  # score up, success down, 2 of 8
+
+
+def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monkeypatch):
+    from grasplab.errors import SearchError
+    from grasplab.experiments import reproduce as rp
+
+    def no_seeds(*a, **k):
+        raise SearchError("improvement_study: no grasp scores below the target 0.8 (of 30 scored)")
+
+    monkeypatch.setattr(rp, "improvement_study", no_seeds)
+    out = tmp_path / "copy"
+    shutil.copytree(run[0], out)
+    shutil.rmtree(out / "improvement")
+    s = reproduce_goins(out, resume=True, workers=2, **TINY)
+    assert "improvement" not in s and "no grasp scores below" in s["improvement_error"]
+    assert "Not run: improvement_study: no grasp scores below" in (out / "report.html").read_text()
 
 
 KILLER = textwrap.dedent("""

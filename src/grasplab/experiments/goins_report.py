@@ -453,6 +453,15 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     if "paper_table5" in tables:
         rep.add_table(tables["paper_table5"], caption="GP-guided grasp improvement: paper (Table 5) beside simulation.",
                       float_format="{:.3f}")
+        idir = out / "improvement"
+        for fig4 in sorted(idir.glob("fig4-*.png")):
+            rep.add_figure(fig4, f"Paper Fig. 4: the PC1–PC2 map of P(good) with its uncertainty as shading, and the "
+                           f"path of the {fig4.stem[5:]} search whose P(good) rose most.")
+        if (idir / "fig8.png").is_file():
+            rep.add_figure(idir / "fig8.png", "Paper Fig. 8: grasps before and after improvement (rendered offscreen).")
+        rep.add_paragraph("Per seed and per object: improvement/report.html and improvement/improvement.json.")
+    elif summary.get("improvement_error"):
+        rep.add_note(f"Not run: {summary['improvement_error']}", kind="warning")
     else:
         rep.add_note("Not run: this run's summary has no improvement section (the GP-guided search of §3.6 is "
                      "grasplab.experiments.improvement).")

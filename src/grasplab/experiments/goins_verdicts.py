@@ -18,7 +18,8 @@ import numpy as np
 from grasplab.errors import GraspLabError
 from grasplab.experiments import goins_paper as paper
 
-__all__ = ["CLAIMS", "LINEARITY_TOLERANCE", "cumulative_variance_line_correlation", "verdicts"]
+__all__ = ["CLAIMS", "IMPROVEMENT_CLAIMS", "LINEARITY_TOLERANCE", "cumulative_variance_line_correlation",
+           "improvement_verdicts", "verdicts"]
 
 LINEARITY_TOLERANCE = 0.02
 """§4.2's "almost linear" holds when the correlation is within this of the paper's 0.97."""
@@ -30,6 +31,10 @@ CLAIMS = (
     "significant_best_subset", "pcs_raise_auc", "variance_spread", "energy_wins_small", "gp_overtakes_300",
     "transfers_to_new_objects",
 )
+
+
+#: Keys of the Table 5 claims (:func:`improvement_verdicts`), in report order.
+IMPROVEMENT_CLAIMS = ("improvement_raises_score", "improvement_raises_success", "improvement_one_in_three")
 
 
 def _v(key: str, claim: str, holds: bool | None, evidence: str) -> dict:
@@ -251,4 +256,59 @@ def verdicts(summary: dict) -> list[dict]:
     else:
         out.append(_v("transfers_to_new_objects", claim, None, "no leave-one-object-out run (no object column)"))
     assert tuple(v.pop("key") for v in out) == CLAIMS  # the order readers and tests rely on
+    return out
+
+
+def improvement_verdicts(improvement: Mapping[str, Mapping], method: str = "alg1") -> list[dict]:
+    """Table 5's findings (§4.4, §5.3) decided from an improvement study's entries.
+
+    The paper's search is Algorithm 1, so its entry decides; the other methods are quoted in
+    the evidence. Rules: the mean GP score after is above the mean before; the mean shake
+    success rate after is above the mean before (the evidence gives both 95 % intervals); and
+    "only one grasp in three was improved": at most half of the seeds improve in success rate.
+
+    Args:
+        improvement: ``{method: entry}`` (``improvement_study``'s return value), each entry with
+            ``n``, ``score_before``, ``score_after``, ``success_before``, ``success_after``,
+            ``improved`` and optionally ``success_before_ci95``, ``success_after_ci95``.
+        method: the entry that decides.
+
+    Returns:
+        One ``{claim, holds, evidence}`` per entry of ``IMPROVEMENT_CLAIMS``; ``holds`` is None
+        when ``method`` has no entry.
+    """
+    t5 = paper.TABLE5
+    claims = {
+        "improvement_raises_score": f"GP-guided search raises the mean GP score of low-scoring grasps (Table 5: "
+                                    f"{t5['score_before']:.2f} → {t5['score_after']:.2f})",
+        "improvement_raises_success": f"it raises their real success rate too (Table 5: {t5['success_before']:.2f} → "
+                                      f"{t5['success_after']:.2f})",
+        "improvement_one_in_three": "only about one grasp in three is improved (§5.3): at most half of the seeds "
+                                    "gain in success rate",
+    }
+    e = improvement.get(method)
+    if e is None:
+        return [{"claim": c, "holds": None, "evidence": f"no {method} entry in the improvement study"}
+                for c in claims.values()]
+
+    def others(key: str) -> str:
+        rest = [f"{m} {x[key]:.3f}" for m, x in improvement.items() if m != method and key in x]
+        return f" (other methods after: {', '.join(rest)})" if rest else ""
+
+    def ci(key: str) -> str:
+        lo_hi = e.get(key)
+        return f" [95 % CI {lo_hi[0]:.2f}, {lo_hi[1]:.2f}]" if lo_hi and np.all(np.isfinite(lo_hi)) else ""
+
+    n = int(e["n"])
+    out = [
+        _v("improvement_raises_score", claims["improvement_raises_score"], e["score_after"] > e["score_before"],
+           f"{method} over {n} seeds: {e['score_before']:.3f} → {e['score_after']:.3f}{others('score_after')}"),
+        _v("improvement_raises_success", claims["improvement_raises_success"],
+           e["success_after"] > e["success_before"],
+           f"{method}: {e['success_before']:.3f}{ci('success_before_ci95')} → {e['success_after']:.3f}"
+           f"{ci('success_after_ci95')}{others('success_after')}"),
+        _v("improvement_one_in_three", claims["improvement_one_in_three"], e["improved"] <= n / 2,
+           f"{method}: {int(e['improved'])} of {n} seeds improved in success rate"),
+    ]
+    assert tuple(v.pop("key") for v in out) == IMPROVEMENT_CLAIMS
     return out

@@ -10,7 +10,11 @@ Stages, each cached in ``out_dir`` so that a rerun skips what is finished:
    grasps whose trials were all infeasible or sim_error, or whose metrics are NaN, are left
    out and counted in ``summary.json``;
 5. analysis → ``analysis/``: :func:`~grasplab.experiments.analysis.run_analysis`;
-6. report   → ``report.html`` and ``paper_*.csv``, ``verdicts.csv``: every number beside the
+6. improve  → ``improvement/``: the Table 5 analog
+   (:func:`~grasplab.experiments.improvement.improvement_study`): the default pipeline fitted
+   on the experience table, low-scoring grasps improved by every search method under one
+   budget, shake-tested before and after (``improve=False`` skips it);
+7. report   → ``report.html`` and ``paper_*.csv``, ``verdicts.csv``: every number beside the
    paper's (:mod:`~grasplab.experiments.goins_report`), the findings decided by
    :func:`~grasplab.experiments.goins_verdicts.verdicts`.
 
@@ -20,9 +24,9 @@ temporary file renamed), so a run killed at any point resumes with ``resume=True
 
 ``summary.json`` holds ``settings``, ``timings`` (seconds per stage run now; a skipped stage
 shows its time of now, near 0, and is listed in ``skipped``), ``sample``, ``verdicts`` (claims
-of the paper, each ``{claim, holds, evidence}``) and, where an improvement study
-(``grasplab.experiments.improvement``, Table 5) has written ``improvement/improvement.json`` into
-the run folder, ``improvement`` (its ``{method: entry}``). Nothing is tuned to make a claim hold.
+of the paper, each ``{claim, holds, evidence}``) and ``improvement`` (one entry per search
+method, from ``improvement/improvement.json``; where the study could not run, e.g. no grasp
+scores below the target, ``improvement_error`` says why). Nothing is tuned to make a claim hold.
 """
 
 from __future__ import annotations
@@ -39,11 +43,12 @@ from pathlib import Path
 import pandas as pd
 
 from grasplab.data import PAPER_COUNTS, experience_from_frame, write_frame
-from grasplab.errors import GraspLabError
+from grasplab.errors import GraspLabError, SearchError
 from grasplab.experiments.analysis import AnalysisSettings, run_analysis
 from grasplab.experiments.goins_report import PAPER_OBJECT, write_goins_report
-from grasplab.experiments.goins_verdicts import verdicts
+from grasplab.experiments.goins_verdicts import improvement_verdicts, verdicts
 from grasplab.experiments.grasp_metrics import compute_grasp_metrics
+from grasplab.experiments.improvement import experience_model, improvement_study
 from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
 from grasplab.geometry import BUILTIN_OBJECTS, builtin_object
 from grasplab.hands import GRASP_COLUMNS, Grasp, barrett_hand, read_grasps
@@ -54,9 +59,12 @@ from grasplab.sim import read_results, simulate
 __all__ = ["QUICK", "load_design", "reproduce_goins", "verdicts"]
 
 SUMMARY_VERSION = 1
-QUICK = {"grasps": 180, "trials": 5, "repeats": 20, "curve_repeats": 5}
-"""What ``--quick`` reduces (full: Fig. 2's 522 grasps, 10 trials, 100 repeats, 20 curve repeats);
-the grasps keep Fig. 2's proportions."""
+QUICK = {"grasps": 180, "trials": 5, "repeats": 20, "curve_repeats": 5, "improve_seeds": 9, "improve_budget": 200}
+"""What ``--quick`` reduces (full: Fig. 2's 522 grasps, 10 trials, 100 repeats, 20 curve repeats,
+32 improvement seeds with a budget of 500 candidate evaluations each); the grasps keep Fig. 2's
+proportions."""
+FULL_IMPROVE = {"improve_seeds": 32, "improve_budget": 500}
+"""Table 5's size: 32 seed grasps (goins-2016 §4.4); the budget is docs/search.md's default."""
 
 
 Progress = Callable[[str, int, int], None]
@@ -175,6 +183,9 @@ def reproduce_goins(
     objects: tuple[str, ...] | None = None,
     grasps_file: str | Path | None = None,
     grasps_units: str = "m",
+    improve: bool = True,
+    improve_seeds: int | None = None,
+    improve_budget: int | None = None,
     progress: Progress | None = None,
 ) -> dict:
     """Run (or continue) the reproduction in ``out_dir`` and return its summary.
@@ -196,6 +207,9 @@ def reproduce_goins(
         grasps_file: a grasp table to run instead of sampling (:func:`load_design`); ``grasps``
             must then be None.
         grasps_units: length unit of ``grasps_file``'s x, y, z ("m", "cm", "mm").
+        improve: run the Table 5 improvement study (stage 6).
+        improve_seeds: its seed grasps (default 32, quick 9).
+        improve_budget: its candidate evaluations per search (default 500, quick 200).
         progress: ``progress(stage, done, total)``.
 
     Returns:
@@ -232,6 +246,11 @@ def reproduce_goins(
     settings = {"quick": quick, "seed": seed, "objects": list(objects), "grasps_per_object": counts,
                 "trials": trials, "repeats": repeats, "curve_repeats": curve_repeats, "workers": workers,
                 "hand": hand.name, "protocol": "goins", "label_threshold": 0.8, "curve_metric": "grasp_energy"}
+    if improve:
+        size = QUICK if quick else FULL_IMPROVE
+        settings["improvement"] = {"seeds": improve_seeds or size["improve_seeds"],
+                                   "budget": improve_budget or size["improve_budget"],
+                                   "methods": ["alg1", "cmaes", "cem"], "target": 0.8, "trials": trials}
     if design is not None:
         settings.update(grasps_file=str(Path(grasps_file).resolve()), grasps_file_sha256=_sha256(Path(grasps_file)),
                         grasps_units=grasps_units)
@@ -240,7 +259,9 @@ def reproduce_goins(
     if quick:
         settings["quick_reduced"] = (f"grasps {sum(counts.values())} instead of 522 (Fig. 2), trials {trials} "
                                      f"instead of 10, repeats {repeats} instead of 100, curve repeats "
-                                     f"{curve_repeats} instead of 20")
+                                     f"{curve_repeats} instead of 20"
+                                     + (f", improvement seeds {QUICK['improve_seeds']} instead of 32 with a budget "
+                                        f"of {QUICK['improve_budget']} instead of 500" if improve else ""))
     out.mkdir(parents=True, exist_ok=True)
     settings_file = out / "settings.json"
     if settings_file.exists() and not resume:
@@ -365,18 +386,37 @@ def reproduce_goins(
     timings["analysis"] = round(time.perf_counter() - t0, 3)
     analysis = json.loads(asum.read_text())
 
-    # 6. report (always rebuilt: cheap, and it picks up an improvement.json written since)
+    # 6. improvement study (Table 5): its own folder resumes its trials; a finished one is kept.
+    t0 = time.perf_counter()
+    ipath = out / "improvement" / "improvement.json"
+    improvement_error = None
+    if improve and resume and ipath.exists():
+        skipped.append("improvement")
+    elif improve:
+        imp = settings["improvement"]
+        kept = gdf[gdf["grasp_id"].isin(exp["grasp_id"])].reset_index(drop=True)
+        try:
+            improvement_study(experience_model(exp, source=str(epath)), _frame_to_grasps(kept), models, hand,
+                              out / "improvement", methods=imp["methods"], n_seeds=imp["seeds"], target=imp["target"],
+                              budget=imp["budget"], trials=trials, seed=seed, workers=workers, progress=progress)
+        except SearchError as exc:  # e.g. every grasp already scores above the target
+            improvement_error = str(exc)
+    timings["improvement"] = round(time.perf_counter() - t0, 3)
+
+    # 7. report (always rebuilt: cheap, and it picks up an improvement.json written since)
     t0 = time.perf_counter()
     summary = {"format_version": SUMMARY_VERSION, "settings": settings, "timings": timings, "skipped": skipped,
                "machine": {"cpus": os.cpu_count(), "load_at_start": load_start, "load_at_report": _load()},
                "sample": sample, "verdicts": verdicts(analysis),
                "files": {"grasps": gpath.name, "metrics": mpath.name, "trials": "sim/", "experience": epath.name,
                          "analysis": "analysis/", "report": "report.html"}}
-    # Table 5 (issue 6): an improvement study run into DIR/improvement/ (improvement_study's
-    # improvement.json) is carried into the summary and the report (goins_report.improvement_table).
-    ipath = out / "improvement" / "improvement.json"
+    # Table 5: the study's improvement.json is carried into the summary and the report
+    # (goins_report.improvement_table).
     if ipath.exists():
         summary["improvement"] = json.loads(ipath.read_text())["improvement"]
+        summary["verdicts"] += improvement_verdicts(summary["improvement"])
+    if improvement_error is not None:
+        summary["improvement_error"] = improvement_error
     write_goins_report(out, summary, analysis, rates=rate.to_numpy())
     timings["report"] = round(time.perf_counter() - t0, 3)
     _atomic_write(out / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=1, default=float)))
