@@ -401,7 +401,8 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500, ws=None) -> Poster
         y: (n,) labels ±1.
         lik: a likelihood with ``ep_moments``.
         warm: (tau, nu) sites from an earlier call, used if their nlml beats zero sites.
-        tol: stop when no site parameter changes by more than this.
+        tol: stop when no site parameter changes by more than this, relative to 1 + its size
+            (an absolute 1e-10 is below rounding for sites of tens at a few thousand rows).
         max_sweeps: sweeps at most.
         ws: a ``Workspace`` to factorise in (the posterior's factor then lives there).
 
@@ -424,7 +425,8 @@ def ep(K, mean, y, lik, warm=None, tol=1e-10, max_sweeps=500, ws=None) -> Poster
         denom = 1.0 + d2lz / tau_c
         tau_new = np.maximum(-d2lz / denom, 0.0)
         nu_new = (dlz - mu_c * d2lz) / denom
-        change = max(np.max(np.abs(tau_new - tau)), np.max(np.abs(nu_new - nu)))
+        change = max(np.max(np.abs(tau_new - tau) / (1.0 + np.abs(tau))),
+                     np.max(np.abs(nu_new - nu) / (1.0 + np.abs(nu))))
         if change < tol:
             break
         if sweep == max_sweeps:
