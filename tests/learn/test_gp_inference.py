@@ -105,3 +105,17 @@ def test_mode_sensitivity_matches_finite_differences_and_predicts_the_next_mode(
     np.testing.assert_allclose(K1 @ warm.alpha + mean1, f1, atol=1e-7)
     assert warm.nlml == pytest.approx(cold.nlml, abs=1e-9)
     assert warm.iterations < cold.iterations
+
+
+def test_posterior_diagonal_mixes_shortcut_and_direct_rows():
+    from grasplab.learn.gp_inference import _b_inverse, _factor, _posterior_diag
+
+    X, _ = _problem(n=25)
+    _, K = _kernel(X, np.array([0.2, 0.5, -0.1]), 0.3)
+    w = np.random.default_rng(2).uniform(0.05, 0.3, 25)
+    w[[3, 11, 17]] = [1e-9, 0.0, 1e-12]  # rows where (1 - B⁻¹_ii) / w would cancel
+    sw = np.sqrt(w)
+    L = _factor(sw, K)
+    sigma = np.linalg.inv(np.linalg.inv(K) + np.diag(w))
+    np.testing.assert_allclose(_posterior_diag(K, L, sw, _b_inverse(L)), np.diag(sigma), rtol=1e-9)
+    np.testing.assert_allclose(_posterior_diag(K, L, sw, None), np.diag(sigma), rtol=1e-9)

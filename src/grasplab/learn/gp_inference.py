@@ -236,14 +236,22 @@ def _posterior_diag(K: np.ndarray, L: np.ndarray, sqrt_w: np.ndarray, b_inv: np.
 
     ``b_inv`` is B⁻¹ (n, n), or only its diagonal (n,), or None.
 
-    Where w > 0, Σ = W^-½ (I − B⁻¹) W^-½, so diag Σ = (1 − diag B⁻¹) / w costs nothing once
-    B⁻¹ is known; otherwise an n × n triangular solve (n³ flops) gives it.
+    Where w > 0, Σ = W^-½ (I − B⁻¹) W^-½, so diag Σ_ii = (1 − (B⁻¹)_ii) / w_i costs nothing
+    once B⁻¹ is known. The rows where that cancels (w ≤ _MIN_W: confidently classified points
+    under the probit, whose curvature vanishes) take the direct route,
+    Σ_ii = K_ii − ‖L⁻¹ (W^½ K e_i)‖²: a triangular solve with one column per such row (n² each,
+    not the n³ of all rows).
     """
     w = sqrt_w * sqrt_w
-    if b_inv is not None and np.all(w > _MIN_W):
-        return (1.0 - (b_inv if b_inv.ndim == 1 else np.diagonal(b_inv))) / w
-    V = solve_triangular(L, sqrt_w[:, None] * K, lower=True, check_finite=False)
-    return np.diag(K) - (V * V).sum(0)
+    direct = ~(w > _MIN_W) if b_inv is not None else np.ones(w.shape, bool)
+    out = np.empty_like(w)
+    if b_inv is not None:
+        d = b_inv if b_inv.ndim == 1 else np.diagonal(b_inv)
+        out[~direct] = (1.0 - d[~direct]) / w[~direct]
+    if direct.any():
+        V = solve_triangular(L, sqrt_w[:, None] * K[:, direct], lower=True, check_finite=False)
+        out[direct] = np.diagonal(K)[direct] - (V * V).sum(0)
+    return out
 
 
 # ----------------------------------------------------------------------------- Laplace
