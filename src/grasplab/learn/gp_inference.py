@@ -262,6 +262,21 @@ def _laplace_psi(a, f, mean, k, m, lik):
     return 0.5 * a @ (f - mean) - lp.sum()
 
 
+def _newton_target(f, K, mean, k, m, lik, out):
+    """The Newton step's target from latent f (GPML Algorithm 3.1, lines 4–8).
+
+    Returns:
+        (log p(y | f) per row, ∇log p, √W, the factor L of I + W^½ K W^½ (in ``out`` if given),
+        the new alpha).
+    """
+    lp, d1, d2, _ = lik.log_lik(f, k, m)
+    w = np.maximum(-d2, 0.0)
+    sw = np.sqrt(w)
+    L = _factor(sw, K, out)
+    b = w * (f - mean) + d1
+    return lp, d1, sw, L, b - sw * _solve_b(L, sw * (K @ b))
+
+
 def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=200, ws=None,
             f_start=None) -> Posterior:
     """Laplace approximation: Newton's method for the posterior mode (GPML Algorithm 3.1).
@@ -295,24 +310,15 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
     if f_start is not None:
         # A Newton step needs only f, not alpha: from a good guess of the mode it lands
         # within rounding of it, and the loop below then stops at its first check.
-        _, d1, d2, _ = lik.log_lik(f_start, k, m)
-        w = np.maximum(-d2, 0.0)
-        sw = np.sqrt(w)
-        L = _factor(sw, K, out)
-        b = w * (f_start - mean) + d1
-        a_n = b - sw * _solve_b(L, sw * (K @ b))
+        a_n = _newton_target(f_start, K, mean, k, m, lik, out)[4]
         f_n = K @ a_n + mean
         psi_n = _laplace_psi(a_n, f_n, mean, k, m, lik)
         if psi_n < psi:
             a, f, psi = a_n, f_n, psi_n
     it = 0
     for it in range(1, max_iter + 1):
-        lp, d1, d2, _ = lik.log_lik(f, k, m)
-        w = np.maximum(-d2, 0.0)
-        sw = np.sqrt(w)
-        L = _factor(sw, K, out)
-        b = w * (f - mean) + d1
-        da = b - sw * _solve_b(L, sw * (K @ b)) - a
+        lp, d1, sw, L, a_new = _newton_target(f, K, mean, k, m, lik, out)
+        da = a_new - a
         Kda = K @ da
         # The gradient of Ψ in f is a − ∇log p and the Newton step in f is K da, so the step
         # would gain ½ (∇log p − a)ᵀ K da. Stopping on that before stepping leaves the factor
@@ -333,14 +339,12 @@ def laplace(K, mean, k, m, lik, warm=None, tol=1e-12, step_tol=1e-10, max_iter=2
             break  # no decrease along the Newton direction: f is the mode to rounding
         a, f, psi = a_try, f_try, psi_try
     else:  # out of iterations: factorise at the last f
-        lp, d1, d2, _ = lik.log_lik(f, k, m)
-        sw = np.sqrt(np.maximum(-d2, 0.0))
-        L = _factor(sw, K, out)
+        lp, _, sw, L, _ = _newton_target(f, K, mean, k, m, lik, out)
     nlml = 0.5 * a @ (f - mean) - lp.sum() + np.log(np.diagonal(L)).sum()
     return Posterior(alpha=a, sqrt_w=sw, chol=L, nlml=float(nlml), warm=a, iterations=it)
 
 
-def laplace_gradient(post: Posterior, K, U, mean, k, m, lik, ws=None) -> tuple[np.ndarray, float, float]:
+def laplace_gradient(post: Posterior, K, U, mean, k, m, lik, ws=None) -> tuple[np.ndarray, float, float, np.ndarray]:
     """Gradient of the Laplace ``nlml`` (GPML Algorithm 5.1, with a constant mean).
 
     The mode moves with the hyperparameters; the implicit term goes through the third
