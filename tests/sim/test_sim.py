@@ -220,6 +220,18 @@ def test_scene_xml_and_render(tmp_path):
     assert path.stat().st_size > 1000
 
 
+def test_scene_xml_takes_closed_joint_values():
+    hand, obj = barrett_hand(), builtin_object("soda_can")
+    g = Grasp("g", "soda_can", [-0.053, 0.0, 0.06], SIDE, preshape=(0.3, 0.3, 0.3))
+    m = mujoco.MjModel.from_xml_string(scene_xml(hand, obj, g, joint_values={"f1_prox": 1.2, "f1_dist": 0.7}))
+    key = m.key_qpos[0]
+    assert key[m.jnt_qposadr[m.joint("hand/f1_prox").id]] == pytest.approx(1.2)
+    assert key[m.jnt_qposadr[m.joint("hand/f1_dist").id]] == pytest.approx(0.7)
+    assert key[m.jnt_qposadr[m.joint("hand/f2_prox").id]] == pytest.approx(0.3)  # the preshape elsewhere
+    with pytest.raises(SimError, match="no joints"):
+        scene_xml(hand, obj, g, joint_values={"thumb": 0.1})
+
+
 MESHES = Path(__file__).resolve().parents[2] / ".." / "shared" / "meshes"
 
 

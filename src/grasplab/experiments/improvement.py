@@ -215,15 +215,20 @@ def _fig4(model: FittedModel, result: SearchResult, path: Path, target: float) -
                                    title=title)
 
 
-def _render_pair(hand: Hand, obj: ObjectModel, before: Grasp, after: Grasp, folder: Path) -> tuple | str:
-    """(before.png, after.png), or the reason rendering was skipped."""
+def _render_pair(scorer: GraspScorer, before: Grasp, after: Grasp, folder: Path) -> tuple | str:
+    """(before.png, after.png) with the hand closed as autograsp closes it (the closing the
+    metrics were computed from), or the reason rendering was skipped."""
     folder.mkdir(parents=True, exist_ok=True)
+    out = []
     try:
-        a = render_grasp(hand, obj, before, folder / f"{before.id}-before.png", width=480, height=360)
-        b = render_grasp(hand, obj, after, folder / f"{before.id}-after.png", width=480, height=360)
+        for g, tag in ((before, "before"), (after, "after")):
+            closed = scorer.grasper.close_grasp(g)
+            joints = dict(zip(closed.joint_names, closed.joint_values.tolist())) if closed.feasible else None
+            out.append(render_grasp(scorer.hand, scorer.obj, g, folder / f"{before.id}-{tag}.png", width=480,
+                                    height=360, joint_values=joints))
     except SimError as exc:
         return str(exc)
-    return a, b
+    return tuple(out)
 
 
 # ----------------------------------------------------------------------------- the Table 5 study
@@ -494,7 +499,7 @@ def improvement_study(
     if render and methods:  # Fig. 8: the two seeds whose P(good) the first method raised most
         first = results[methods[0]]
         for k in np.argsort([-(r.score - r.seed_score) if r.best is not None else np.inf for r in first])[:2]:
-            got = _render_pair(hand, objects[first[k].seed.object], first[k].seed, improved[methods[0]][k], out / "fig8")
+            got = _render_pair(scorers[first[k].seed.object], first[k].seed, improved[methods[0]][k], out / "fig8")
             if isinstance(got, str):
                 notice = f"Fig. 8 skipped: {got}"
                 pairs = []

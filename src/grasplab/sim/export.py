@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import mujoco
@@ -17,16 +18,27 @@ from grasplab.sim.scene import Scene, SceneParams
 __all__ = ["scene_xml", "write_scene", "render_grasp"]
 
 
-def scene_xml(hand: Hand, obj: ObjectModel, grasp: Grasp, params: SceneParams = SceneParams()) -> str:
+def scene_xml(hand: Hand, obj: ObjectModel, grasp: Grasp, params: SceneParams = SceneParams(),
+              joint_values: Mapping[str, float] | None = None) -> str:
     """MJCF text of the scene with the hand at ``grasp`` (preshape applied, object at rest).
 
     Opens in MuJoCo's viewer: ``python -m mujoco.viewer --mjcf scene.xml``.
+
+    Args:
+        joint_values: hand joint name -> value [rad or m] overriding the preshape's (e.g. an
+            autograsp result's closed fingers); names must be the hand's joints.
     """
     hp, hq = compose(obj.rest_pos, obj.rest_quat, grasp.position, grasp.quaternion)
     spec = Scene(hand, obj, params).spec
     spec.body("arm").pos = list(hp - quat_rotate(hq, [0.0, 0.0, params.wrist_offset]))
     spec.body("wrist").quat = list(hq)
     jv = hand.joint_values(grasp.spread, grasp.preshape)
+    if joint_values:
+        unknown = sorted(set(joint_values) - set(hand.closing_joints + hand.spread_joints + tuple(hand.preshape_joints)))
+        if unknown:
+            raise SimError(f"hand {hand.name!r} has no joints {unknown}; its joints: "
+                           f"{', '.join(hand.closing_joints + hand.spread_joints)}")
+        jv.update({k: float(v) for k, v in joint_values.items()})
     for name, val in jv.items():
         spec.joint("hand/" + name).ref = 0.0
     model = spec.compile()
@@ -49,15 +61,16 @@ def write_scene(hand: Hand, obj: ObjectModel, grasp: Grasp, out: str | Path, par
 
 
 def render_grasp(hand: Hand, obj: ObjectModel, grasp: Grasp, out: str | Path, width: int = 640, height: int = 480,
-                 params: SceneParams = SceneParams()) -> Path:
-    """Render the grasp offscreen to a PNG.
+                 params: SceneParams = SceneParams(), joint_values: Mapping[str, float] | None = None) -> Path:
+    """Render the grasp offscreen to a PNG (the hand at its preshape, or at ``joint_values``,
+    as for :func:`scene_xml`).
 
     Uses ``MUJOCO_GL`` if set, else tries EGL then OSMesa.
 
     Raises:
         SimError: no OpenGL backend could make a context (the message says what to install).
     """
-    xml_text = scene_xml(hand, obj, grasp, params)
+    xml_text = scene_xml(hand, obj, grasp, params, joint_values)
     tried = [os.environ["MUJOCO_GL"]] if os.environ.get("MUJOCO_GL") else ["egl", "osmesa"]
     errors = []
     for backend in tried:
