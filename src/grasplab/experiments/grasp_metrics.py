@@ -68,6 +68,7 @@ __all__ = [
     "compute_grasp_metrics",
     "energy_samples",
     "grasp_contacts",
+    "metrics_of_closed",
     "metrics_summary",
     "object_geometry",
     "run_metrics",
@@ -216,8 +217,20 @@ def _as_grasps(grasps, obj_name: str) -> tuple[list[Grasp], pd.DataFrame]:
     return gl, pd.DataFrame([g.to_row() for g in gl], columns=list(GRASP_COLUMNS))
 
 
-def _metrics_of(result: AutograspResult, hand: Hand, geo: ObjectGeometry, surface: ObjectSurface,
-                config: MetricsConfig, merge_radius: float) -> GraspMetrics:
+def metrics_of_closed(result: AutograspResult, hand: Hand, geo: ObjectGeometry, surface: ObjectSurface,
+                      config: MetricsConfig, merge_radius: float) -> GraspMetrics:
+    """The twelve metrics of one grasp already closed by autograsp (NaN with a reason where it
+    is infeasible or touches nothing). For callers that score many grasps of one object: build
+    ``geo`` (:func:`object_geometry`) and ``surface`` (:class:`ObjectSurface`) once.
+
+    Args:
+        result: the closed grasp.
+        hand: the hand it was closed with.
+        geo: the object's geometry for the metrics.
+        surface: the object's surface sample (grasp energy).
+        config: metric parameters.
+        merge_radius: [m] contacts closer than this merge into one.
+    """
     if not result.feasible:
         return GraspMetrics.nan(result.reason, geo.volume_fallback)
     r = result.merged(merge_radius)
@@ -289,7 +302,7 @@ def compute_grasp_metrics(
             try:
                 if isinstance(res, Exception):
                     raise res
-                m = _metrics_of(res, hand, geo, surface, config, merge_radius)
+                m = metrics_of_closed(res, hand, geo, surface, config, merge_radius)
                 values[i] = m.values
                 reasons[i] = m.reason
                 if res.feasible and not res.converged:
@@ -326,7 +339,7 @@ def _robust_row(g: Grasp, hand, ag: AutoGrasper, geo, surface, config, model: Pe
     rows = np.full((len(poses), len(METRIC_NAMES)), np.nan)
     for k, res in enumerate(ag.close_many(poses, samples=True)):
         try:
-            rows[k] = _metrics_of(res, hand, geo, surface, replace(config, friction=float(draws.frictions[k])),
+            rows[k] = metrics_of_closed(res, hand, geo, surface, replace(config, friction=float(draws.frictions[k])),
                                   merge_radius).values
         except GraspLabError:
             continue

@@ -9,7 +9,7 @@ candidate grasps of one object it
    grasps obey the rule the seed grasps were drawn under);
 2. closes the rest kinematically in one ``close_many`` call and computes the twelve metrics of
    each exactly as :func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics` does (its
-   per-grasp step ``_metrics_of``), with the AutoGrasper, the object geometry and the surface
+   per-grasp step ``metrics_of_closed``), with the AutoGrasper, the object geometry and the surface
    sample built once per object and reused for every round;
 3. discards candidates without usable metrics (no contact, ...) and scores the others with
    the fitted pipeline in one call (:func:`grasplab.search.model_evaluation`).
@@ -33,7 +33,7 @@ from scipy import stats
 
 from grasplab.data import model_inputs
 from grasplab.errors import GraspLabError, ReportError, SearchError, SimError
-from grasplab.experiments.grasp_metrics import ObjectSurface, _metrics_of, object_geometry
+from grasplab.experiments.grasp_metrics import ObjectSurface, metrics_of_closed, object_geometry
 from grasplab.experiments.sampling import SAMPLER_SETTINGS
 from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand, write_grasps
@@ -127,7 +127,7 @@ class GraspScorer:
                     why[i] = f"error: {type(res).__name__}: {res}"
                     continue
                 try:
-                    m = _metrics_of(res, self.hand, self._geometry, self._surface, self.config, self.merge_radius)
+                    m = metrics_of_closed(res, self.hand, self._geometry, self._surface, self.config, self.merge_radius)
                 except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the round (as in compute_grasp_metrics)
                     why[i] = f"error: {type(exc).__name__}: {exc}"
                     continue
