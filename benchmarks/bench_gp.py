@@ -309,31 +309,29 @@ def figure_b(args) -> dict:
 
 
 def _primitive_timings(U, K, sw, reps=20):
-    """Seconds per call of each primitive at this n (1 BLAS thread is set by the caller)."""
-    from scipy.linalg import cho_solve, cholesky, solve_triangular
-    from scipy.linalg.lapack import dpotri
+    """Seconds per call of each primitive at this n (1 BLAS thread is set by the caller), as the
+    optimiser calls them: into a reusable workspace."""
+    from scipy.linalg import solve_triangular
 
     from grasplab.learn import gp_inference as gi
 
     n = K.shape[0]
-    B = sw[:, None] * K * sw[None, :]
-    B[np.diag_indices_from(B)] += 1.0
-    L = cholesky(B, lower=True, check_finite=False)
+    ws = gi.Workspace(n)
+    L = gi._factor(sw, K, ws.L)
     v = np.random.default_rng(0).standard_normal(n)
     M = np.outer(v, v) - np.eye(n)
     cases = {
-        "cholesky (potrf)": lambda: cholesky(B, lower=True, check_finite=False),
-        "B = sw K sw + I (elementwise)": lambda: sw[:, None] * K * sw[None, :],
-        "dpotri": lambda: dpotri(L, lower=1),
-        "_z_matrix (potri + symmetrise + scale)": lambda: gi._z_matrix(L, sw),
+        "_factor (B = I + sw K sw, potrf in place)": lambda: gi._factor(sw, K, ws.L),
+        "_b_inverse (potri + symmetrise)": lambda: gi._b_inverse(L, ws),
+        "_b_inverse_diag (trtri + column norms)": lambda: gi._b_inverse_diag(L, ws),
+        "_solve_b (two trsv)": lambda: gi._solve_b(L, v),
         "solve_triangular(L, n x n)": lambda: solve_triangular(L, sw[:, None] * K, lower=True, check_finite=False),
-        "cho_solve(L, vector)": lambda: cho_solve((L, True), v, check_finite=False),
         "K @ vector": lambda: K @ v,
         "K @ (n x n) (gemm)": lambda: K @ M,
-        "se_kernel": lambda: gi.se_kernel(U, U, 1.0),
+        "se_kernel (into a buffer)": lambda: gi.se_kernel(U, U, 1.0, out=ws.T),
         "kernel_traces": lambda: gi.kernel_traces(M, K, U),
+        "kernel_traces_outer": lambda: gi.kernel_traces_outer(v, K, U),
         "kernel_matvecs": lambda: gi.kernel_matvecs(K, U, v),
-        "np.outer(a, a) - Z": lambda: np.outer(v, v) - M,
     }
     out = {}
     for name, fn in cases.items():
@@ -345,12 +343,12 @@ def _primitive_timings(U, K, sw, reps=20):
     return out
 
 
-# cProfile sees LAPACK calls (f2py objects) inside their scipy wrappers, and ``@`` inside the
-# function that uses it; group the wrappers by what they do.
+# cProfile sees LAPACK/BLAS calls (f2py objects) inside the gp_inference helpers that make
+# them, and ``@`` inside the function that uses it; group the helpers by what they do.
 GROUPS = {
-    "Cholesky (scipy cholesky/_cholesky, potrf)": ("_decomp_cholesky.py:", "cholesky"),
-    "triangular solves (solve_triangular, cho_solve)": ("solve_triangular", "cho_solve"),
-    "potri + symmetrise (_z_matrix)": ("_z_matrix",),
+    "Cholesky (_factor: B and potrf)": ("_factor",),
+    "inverse (_b_inverse potri, _b_inverse_diag trtri, _z_matrix)": ("_b_inverse", "_z_matrix"),
+    "triangular solves (_solve_b, solve_triangular)": ("_solve_b", "solve_triangular"),
     "kernel (se_kernel, kernel_traces, kernel_matvecs)": ("se_kernel", "kernel_traces", "kernel_matvecs"),
     "likelihood (log_lik, ep_moments)": ("log_lik", "ep_moments", "_log_sigmoid", "_inv_mills", "log_ndtr", "logaddexp"),
 }

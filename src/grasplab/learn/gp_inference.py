@@ -220,10 +220,10 @@ def _b_inverse_diag(chol: np.ndarray, ws: Workspace | None = None) -> np.ndarray
     return np.einsum("ij,ij->j", inv, inv)
 
 
-def _z_matrix(b_inv: np.ndarray, sqrt_w: np.ndarray, overwrite: bool = False) -> np.ndarray:
-    """Z = W^½ B⁻¹ W^½ (n, n), so that (K + W⁻¹)⁻¹ = Z (in ``b_inv``'s memory if ``overwrite``)."""
-    Z = np.multiply(b_inv, sqrt_w[:, None], out=b_inv if overwrite else None)
-    return np.multiply(Z, sqrt_w[None, :], out=Z)
+def _z_matrix(b_inv: np.ndarray, sqrt_w: np.ndarray) -> np.ndarray:
+    """Z = W^½ B⁻¹ W^½ (n, n), so that (K + W⁻¹)⁻¹ = Z, computed in ``b_inv``'s memory."""
+    np.multiply(b_inv, sqrt_w[:, None], out=b_inv)
+    return np.multiply(b_inv, sqrt_w[None, :], out=b_inv)
 
 
 #: Below this site precision the shortcut diag Σ = (1 − diag B⁻¹) / w loses digits to
@@ -361,7 +361,7 @@ def laplace_gradient(post: Posterior, K, U, mean, k, m, lik, ws=None) -> tuple[n
     _, d1, _, d3 = lik.log_lik(f, k, m)
     b_inv = _b_inverse(L, ws)
     sigma_diag = _posterior_diag(K, L, sw, b_inv)
-    Z = _z_matrix(b_inv, sw, overwrite=True)
+    Z = _z_matrix(b_inv, sw)
     s2 = 0.5 * sigma_diag * d3  # d log q / d f̂ through W(f̂)
     b_ell, b_sf = kernel_matvecs(K, U, d1)
     V = np.column_stack([b_ell, b_sf, np.ones_like(a)])
@@ -467,7 +467,7 @@ def ep_gradient(post: Posterior, K, U, ws=None) -> tuple[np.ndarray, float, floa
     Returns:
         ((d,) d nlml / d log ℓ, d nlml / d log σ_f, d nlml / d mean).
     """
-    Z = _z_matrix(_b_inverse(post.chol, ws), post.sqrt_w, overwrite=True)
+    Z = _z_matrix(_b_inverse(post.chol, ws), post.sqrt_w)
     b = post.alpha
     tr_bb_ell, tr_bb_sf = kernel_traces_outer(b, K, U)
     tr_z_ell, tr_z_sf = kernel_traces(Z, K, U, overwrite=True)
