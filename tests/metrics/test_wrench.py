@@ -6,6 +6,7 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from grasplab.errors import MetricsError
+import grasplab.metrics.wrench as wrench_module
 from grasplab.metrics import contact_wrenches, wrench_space, wrench_space_batch
 from grasplab.metrics.wrench import WrenchSpace
 
@@ -233,6 +234,33 @@ def test_batch_matches_single_calls_with_padding():
         assert batch.force_closure[g] == s.force_closure
         assert batch.reason[g] == s.reason
         assert batch[g].epsilon == batch.epsilon[g]
+
+
+def test_batch_closed_form_three_contacts_matches_single_calls(monkeypatch):
+    """Three-contact grasps go through the batched closed form (grasps of 3, 4 and 2 contacts
+    and a frictionless one mixed in): the same values as one call each."""
+    rng = np.random.default_rng(11)
+    counts = np.array([3, 3, 4, 3, 2, 3, 3, 3])
+    mus = np.array([1.0, 0.3, 1.0, 0.0, 1.0, 1.5, 1.2, 1.5])
+    P = np.zeros((len(counts), 4, 3))
+    N = np.zeros((len(counts), 4, 3))
+    singles = []
+    for g, k in enumerate(counts):
+        ang = rng.uniform(0, 2 * np.pi) + 2 * np.pi * np.arange(k) / k + rng.normal(0, 0.3, k)
+        p = np.stack([0.03 * np.cos(ang), 0.03 * np.sin(ang), rng.uniform(-0.05, 0.05, k)], axis=1)
+        n = -np.stack([np.cos(ang), np.sin(ang), 0.1 * rng.normal(size=k)], axis=1)
+        P[g, :k], N[g, :k] = p, n
+        singles.append(wrench_space(p, n, mus[g], 8, 0.1))
+    per_grasp = []
+    real = wrench_module._cones_quality
+    monkeypatch.setattr(wrench_module, "_cones_quality", lambda w, k: per_grasp.append(w.shape[0]) or real(w, k))
+    batch = wrench_space_batch(P, N, mus, 8, 0.1, counts=counts)
+    assert per_grasp.count(3) <= 1  # the frictional three-contact grasps were solved in the batch
+    assert sum(s.force_closure for s in singles) >= 2  # epsilon is really compared, not only zeros
+    for g, s in enumerate(singles):
+        assert batch.epsilon[g] == pytest.approx(s.epsilon, rel=1e-12, abs=1e-15)
+        assert batch.volume[g] == pytest.approx(s.volume, rel=1e-12, abs=1e-15)
+        assert batch.reason[g] == s.reason
 
 
 def test_batch_rejects_bad_shapes():

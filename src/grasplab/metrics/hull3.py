@@ -40,7 +40,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["three_cone_quality", "MAX_CONDITION", "MAX_EDGES", "TIE"]
+__all__ = ["three_cone_quality", "three_cone_quality_batch", "MAX_CONDITION", "MAX_EDGES", "TIE"]
 
 #: Largest condition number of B (columns normalised) accepted, bounded through the Hadamard
 #: ratio; the relative error of the result is about cond * 1e-16.
@@ -81,6 +81,14 @@ def _polygon(e: int) -> tuple[np.ndarray, ...]:
     return out
 
 
+@lru_cache(maxsize=16)
+def _edge_normals(e: int) -> np.ndarray:
+    """(e^3, 3, 2) read-only: the outward normals of the edges of each EEE edge triple."""
+    out = np.ascontiguousarray(_polygon(e)[1][_polygon(e)[4]].transpose(1, 0, 2))
+    out.setflags(write=False)
+    return out
+
+
 def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, float] | None:
     """Epsilon and volume of the convex hull of three regular cone polygons in wrench space.
 
@@ -96,122 +104,139 @@ def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, floa
         (ill-conditioned B or a tie) or e > ``MAX_EDGES``, in which case the caller must use a
         general hull.
     """
-    e = cones.shape[1]
-    if e > MAX_EDGES:
-        return None
+    eps, vol, ok = three_cone_quality_batch(cones[None], np.array([tolerance], dtype=np.float64))
+    return (float(eps[0]), float(vol[0])) if ok[0] else None
+
+
+def three_cone_quality_batch(cones: np.ndarray, tolerance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`three_cone_quality` of G grasps at once: the same enumeration as array operations
+    over grasps, so numpy's per-call overhead is paid once per batch instead of once per grasp.
+
+    Args:
+        cones: (G, 3, e, 6) float, each grasp laid out as for :func:`three_cone_quality`.
+        tolerance: (G,) float, each grasp's epsilon tolerance.
+
+    Returns:
+        epsilon (G,), volume (G,) and ok (G,) bool; where ok is False (not certainly in general
+        position, or e > ``MAX_EDGES``) epsilon and volume are NaN and the caller must use a
+        general hull.
+    """
+    n_g, _, e, _ = cones.shape
+    nan = np.full(n_g, np.nan)
+    if e > MAX_EDGES or n_g == 0:
+        return nan, nan.copy(), np.zeros(n_g, dtype=bool)
     r, nu, back, ahead, jj, cos_t, sin_t = _polygon(e)
     # Fourier coefficients recover a_i, b_i, c_i exactly (the ring sums to zero for e >= 3).
-    a = cones.mean(axis=1)  # (3, 6)
-    b = (2.0 / e) * np.einsum("j,ijd->id", cos_t, cones)
-    c = (2.0 / e) * np.einsum("j,ijd->id", sin_t, cones)
-    basis = np.stack([b, c], axis=1).reshape(6, 6).T  # columns b_0 c_0 b_1 c_1 b_2 c_2
-    g = a.mean(axis=0)
+    a = cones.mean(axis=2)  # (G, 3, 6)
+    b = (2.0 / e) * np.einsum("j,gijd->gid", cos_t, cones)
+    c = (2.0 / e) * np.einsum("j,gijd->gid", sin_t, cones)
+    basis = np.stack([b, c], axis=2).reshape(n_g, 6, 6).transpose(0, 2, 1)  # columns b_0 c_0 b_1 c_1 b_2 c_2
+    g = a.mean(axis=1)  # (G, 6)
     # Hadamard ratio |det B| / prod |b_k|: with unit columns every singular value is <= sqrt 6,
     # so sigma_min >= ratio / 6^2.5 and cond(B, columns normalised) <= 216 / ratio.
-    det_basis = abs(float(np.linalg.det(basis)))
-    norms = float(np.prod(np.sqrt(np.einsum("dk,dk->k", basis, basis))))
-    if not (np.isfinite(det_basis) and norms > 0 and det_basis >= (216.0 / MAX_CONDITION) * norms):
-        return None
-    sol = np.linalg.solve(basis, np.column_stack([(a - g).T, g]))  # (6, 4)
-    alpha = np.ascontiguousarray(sol[:, :3].T).reshape(3, 3, 2)  # alpha[i, k]: polygon i's offset in block k
-    gamma = sol[:, 3]  # B^-1 g: the origin sits at -gamma in x coordinates
+    det_basis = np.abs(np.linalg.det(basis))
+    norms = np.prod(np.sqrt(np.einsum("gdk,gdk->gk", basis, basis)), axis=1)
+    ok = np.isfinite(det_basis) & (norms > 0) & (det_basis >= (216.0 / MAX_CONDITION) * norms)
+    basis = np.where(ok[:, None, None], basis, np.eye(6))  # keep the solves regular; rows not ok are dropped
+    inv_basis = np.linalg.inv(basis)
+    alpha = np.einsum("gkd,gid->gik", inv_basis, a - g[:, None, :]).reshape(n_g, 3, 3, 2)  # alpha[g, i, k]
+    gamma = np.einsum("gkd,gd->gk", inv_basis, g)  # B^-1 g: the origin sits at -gamma in x coordinates
 
     apothem = np.cos(np.pi / e)
     side = 2.0 * np.sin(np.pi / e)
     area2 = e * np.sin(2.0 * np.pi / e)  # twice the unit e-gon's area
-    q = np.einsum("jc,ikc->ikj", nu, alpha)  # q[i, k, j] = nu_j . alpha_i^(k)
-    reach = 1.0 + float(np.max(np.linalg.norm(alpha.reshape(3, 6), axis=1)))
+    q = np.einsum("jc,gikc->gikj", nu, alpha)  # q[g, i, k, j] = nu_j . alpha_i^(k)
+    reach = 1.0 + np.max(np.linalg.norm(alpha.reshape(n_g, 3, 6), axis=2), axis=1)  # (G,)
 
     # EEE: edges (j0, j1, j2); G[i, k] = q[i, k, j_k] + apothem * delta_ik, G lambda = 1. Entry
     # (i, k) varies with j_k only, so each is an (e,) vector broadcast along axis k of (e, e, e).
-    shape = [(e, 1, 1), (1, e, 1), (1, 1, e)]
-    gm = [[(q[i, k] + (apothem if i == k else 0.0)).reshape(shape[k]) for k in range(3)] for i in range(3)]
+    shape = [(n_g, e, 1, 1), (n_g, 1, e, 1), (n_g, 1, 1, e)]
+    gm = [[(q[:, i, k] + (apothem if i == k else 0.0)).reshape(shape[k]) for k in range(3)] for i in range(3)]
     c0 = [gm[1][(k + 1) % 3] * gm[2][(k + 2) % 3] - gm[1][(k + 2) % 3] * gm[2][(k + 1) % 3] for k in range(3)]
     c1 = [gm[2][(k + 1) % 3] * gm[0][(k + 2) % 3] - gm[2][(k + 2) % 3] * gm[0][(k + 1) % 3] for k in range(3)]
     c2 = [gm[0][(k + 1) % 3] * gm[1][(k + 2) % 3] - gm[0][(k + 2) % 3] * gm[1][(k + 1) % 3] for k in range(3)]
-    det = (gm[0][0] * c0[0] + gm[0][1] * c0[1] + gm[0][2] * c0[2]).ravel()
-    lam_num = np.stack([np.broadcast_to(c0[k] + c1[k] + c2[k], (e, e, e)).ravel() for k in range(3)], axis=1)  # det * lambda
-    scale = np.max(np.abs(lam_num), axis=1)
-    rel = lam_num / np.where(scale > 0, scale, 1.0)[:, None]
+    det = (gm[0][0] * c0[0] + gm[0][1] * c0[1] + gm[0][2] * c0[2]).reshape(n_g, -1)  # (G, e^3)
+    lam_num = np.stack([np.broadcast_to(c0[k] + c1[k] + c2[k], (n_g, e, e, e)).reshape(n_g, -1) for k in range(3)],
+                       axis=2)  # det * lambda, (G, e^3, 3)
+    scale = np.max(np.abs(lam_num), axis=2)
+    rel = lam_num / np.where(scale > 0, scale, 1.0)[..., None]
     # A (near-)singular G whose adj(G) 1 is not of mixed sign might be a facet whose plane is
     # undetermined: not general position. Mixed signs exclude a facet whatever det's sign.
-    singular = np.abs(det) <= TIE * np.max(np.abs(det))
-    mixed = np.any(rel > TIE, axis=1) & np.any(rel < -TIE, axis=1)
-    if np.any(singular & ~mixed):
-        return None
-    rel = rel * np.sign(det)[:, None]
-    strict = np.all(rel > TIE, axis=1)
-    if np.any(np.all(rel > -TIE, axis=1) & ~strict):
-        return None
-    lam = lam_num[strict] / det[strict, None]  # (F1, 3), facet planes y . x = 1
-    y_eee = np.einsum("fk,kfc->fkc", lam, nu[jj[:, strict]]).reshape(-1, 6)
-    h_eee = np.ones(y_eee.shape[0])
-    pyramid = side**3 * float(np.sum(np.abs(det[strict])))
+    singular = np.abs(det) <= TIE * np.max(np.abs(det), axis=1, keepdims=True)
+    mixed = np.any(rel > TIE, axis=2) & np.any(rel < -TIE, axis=2)
+    ok &= ~np.any(singular & ~mixed, axis=1)
+    rel = rel * np.sign(det)[..., None]
+    strict_eee = np.all(rel > TIE, axis=2)
+    ok &= ~np.any(np.all(rel > -TIE, axis=2) & ~strict_eee, axis=1)
+    lam = lam_num / np.where(strict_eee, det, 1.0)[..., None]  # facet planes y . x = 1
+    y_eee = (lam[..., None] * _edge_normals(e)).reshape(n_g, -1, 6)
+    h_eee = np.ones(det.shape)
+    pyramid = side**3 * np.sum(np.abs(det) * strict_eee, axis=1)
 
     # PEV: polygon i whole, edge t of polygon j, vertex m of polygon k; unknowns z = (lambda_j, y_k)
     pi, pj, pk = _PERMS.T  # (6,)
-    col_i = np.concatenate([q[pi, pj][:, :, None], np.broadcast_to(alpha[pi, pk][:, None, :], (6, e, 2))], axis=2)
-    col_j = np.concatenate([(q[pj, pj] + apothem)[:, :, None], np.broadcast_to(alpha[pj, pk][:, None, :], (6, e, 2))], axis=2)
+    col_i = np.concatenate([q[:, pi, pj][..., None], np.broadcast_to(alpha[:, pi, pk][:, :, None, :], (n_g, 6, e, 2))],
+                           axis=3)  # (G, 6, e_t, 3)
+    col_j = np.concatenate([(q[:, pj, pj] + apothem)[..., None],
+                            np.broadcast_to(alpha[:, pj, pk][:, :, None, :], (n_g, 6, e, 2))], axis=3)
     col_k = np.concatenate(
-        [np.broadcast_to(q[pk, pj][:, :, None, None], (6, e, e, 1)),
-         np.broadcast_to((alpha[pk, pk][:, None, :] + r)[:, None, :, :], (6, e, e, 2))],
-        axis=3,
-    )  # (6, e_t, e_m, 3)
-    z = _cross((col_i - col_j)[:, :, None, :], col_i[:, :, None, :] - col_k)  # (6, e_t, e_m, 3)
-    h = np.einsum("ptmc,ptc->ptm", z, col_i)  # = det[col_i, col_j, col_k]
+        [np.broadcast_to(q[:, pk, pj][..., None, None], (n_g, 6, e, e, 1)),
+         np.broadcast_to((alpha[:, pk, pk][:, :, None, :] + r)[:, :, None, :, :], (n_g, 6, e, e, 2))],
+        axis=4,
+    )  # (G, 6, e_t, e_m, 3)
+    z = _cross((col_i - col_j)[:, :, :, None, :], col_i[:, :, :, None, :] - col_k)  # (G, 6, e_t, e_m, 3)
+    h = np.einsum("gptmc,gptc->gptm", z, col_i)  # = det[col_i, col_j, col_k]
     sgn = np.where(h < 0, -1.0, 1.0)
     z = z * sgn[..., None]
     h = h * sgn
-    zn = np.sqrt(np.einsum("ptmc,ptmc->ptm", z, z))
-    ok = zn > 0
-    zn = np.where(ok, zn, 1.0)
+    zn = np.sqrt(np.einsum("gptmc,gptmc->gptm", z, z))
+    nonzero = zn > 0
+    zn = np.where(nonzero, zn, 1.0)
     v = z[..., 1:]
     marg = np.stack(
         [
             z[..., 0] / zn,
-            np.einsum("ptmc,mc->ptm", v, back) / (zn * side),
-            np.einsum("ptmc,mc->ptm", v, ahead) / (zn * side),
-            h / (zn * reach),
+            np.einsum("gptmc,mc->gptm", v, back) / (zn * side),
+            np.einsum("gptmc,mc->gptm", v, ahead) / (zn * side),
+            h / (zn * reach[:, None, None, None]),
         ],
         axis=-1,
     )
-    strict = ok & np.all(marg > TIE, axis=-1)
-    if np.any(np.all(marg > -TIE, axis=-1) & ~strict):
-        return None
-    ps, ts, _ = np.nonzero(strict)
-    zs = z[strict]
-    y_pev = np.zeros((zs.shape[0], 3, 2))
-    rows = np.arange(zs.shape[0])
-    y_pev[rows, pj[ps]] = zs[:, :1] * nu[ts]
-    y_pev[rows, pk[ps]] = zs[:, 1:]
-    h_pev = h[strict]
-    pyramid += area2 * side * float(np.sum(h_pev))
+    strict_pev = nonzero & np.all(marg > TIE, axis=-1)  # (G, 6, e_t, e_m)
+    ok &= ~np.any((np.all(marg > -TIE, axis=-1) & ~strict_pev).reshape(n_g, -1), axis=1)
+    y_pev = np.zeros((n_g, 6, e, e, 3, 2))  # y_j = lambda_j nu_t, y_k = the vertex part of z
+    perm = np.arange(6)
+    y_pev[:, perm, :, :, pj] = np.moveaxis(z[..., :1] * nu[None, None, :, None, :], 1, 0)
+    y_pev[:, perm, :, :, pk] = np.moveaxis(z[..., 1:], 1, 0)
+    pyramid += area2 * side * np.sum((h * strict_pev).reshape(n_g, -1), axis=1)
 
-    # PP: polygons i and j whole, polygon k strictly below the plane
-    y_pp, h_pp = [], []
-    for i, j, k in _PAIRS:
-        d = alpha[i, k] - alpha[j, k]
-        v2 = np.array([-d[1], d[0]])
-        hh = float(v2 @ alpha[i, k])  # = det[alpha_i^(k), alpha_j^(k)]
-        if hh < 0:
-            v2, hh = -v2, -hh
-        vn = float(np.hypot(v2[0], v2[1]))
-        gap = hh - (float(v2 @ alpha[k, k]) + float(np.max(r @ v2)))
-        if vn == 0.0 or abs(gap) <= TIE * vn * reach or hh <= TIE * vn * reach:
-            return None
-        if gap > 0:
-            y = np.zeros((3, 2))
-            y[k] = v2
-            y_pp.append(y.reshape(6))
-            h_pp.append(hh)
-            pyramid += area2**2 * hh
+    # PP: polygons i and j whole, polygon k strictly below the plane (the three pairs at once)
+    pi, pj, pk = _PAIRS.T
+    a_ik, a_kk = alpha[:, pi, pk], alpha[:, pk, pk]  # (G, 3, 2)
+    d = a_ik - alpha[:, pj, pk]
+    v2 = np.stack([-d[..., 1], d[..., 0]], axis=-1)
+    hh = np.einsum("gpc,gpc->gp", v2, a_ik)  # = det[alpha_i^(k), alpha_j^(k)]
+    v2 = np.where((hh < 0)[..., None], -v2, v2)
+    h_pp = np.abs(hh)
+    vn = np.hypot(v2[..., 0], v2[..., 1])
+    gap = h_pp - (np.einsum("gpc,gpc->gp", v2, a_kk) + np.max(v2 @ r.T, axis=-1))
+    tie = TIE * vn * reach[:, None]
+    ok &= ~np.any((vn == 0.0) | (np.abs(gap) <= tie) | (h_pp <= tie), axis=1)
+    strict_pp = gap > 0
+    y_pp = np.zeros((n_g, 3, 3, 2))
+    y_pp[:, np.arange(3), pk] = v2
+    pyramid += area2**2 * np.sum(h_pp * strict_pp, axis=1)
 
-    ys = np.concatenate([y_eee, y_pev.reshape(-1, 6), np.array(y_pp).reshape(-1, 6)])
-    hs = np.concatenate([h_eee, h_pev, np.array(h_pp)])
-    if ys.shape[0] == 0:
-        return None  # cannot happen for a full-dimensional hull: be safe, use qhull
-    u = np.linalg.solve(basis.T, ys.T)  # (6, F) wrench-space normals
-    dist = (hs + ys @ gamma) / np.sqrt(np.einsum("df,df->f", u, u))  # the origin's signed distance inside
-    eps = float(np.min(dist))
+    ys = np.concatenate([y_eee, y_pev.reshape(n_g, -1, 6), y_pp.reshape(n_g, -1, 6)], axis=1)
+    hs = np.concatenate([h_eee, h.reshape(n_g, -1), h_pp], axis=1)
+    facet = np.concatenate([strict_eee, strict_pev.reshape(n_g, -1), strict_pp], axis=1)
+    ok &= facet.any(axis=1)  # cannot fail for a full-dimensional hull: be safe, use qhull
+    gi, fi = np.nonzero(facet)  # only the facets (a fraction of the candidates)
+    y_f = ys[gi, fi]
+    u = np.einsum("fi,fid->fd", y_f, inv_basis[gi])  # B^-T y: the facets' wrench-space normals
+    dist = (hs[gi, fi] + np.einsum("fd,fd->f", y_f, gamma[gi])) / np.sqrt(np.einsum("fd,fd->f", u, u))
+    eps = np.full(n_g, np.inf)
+    np.minimum.at(eps, gi, dist)  # the origin's distance inside: the nearest facet
+    eps = np.where(eps > tolerance, eps, 0.0)
     volume = det_basis * pyramid / 720.0
-    return (eps if eps > tolerance else 0.0), volume
+    return np.where(ok, eps, np.nan), np.where(ok, volume, np.nan), ok

@@ -41,7 +41,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from grasplab.errors import MetricsError
 from grasplab.metrics._validate import cross, float_array, frozen, unit_rows
-from grasplab.metrics.hull3 import three_cone_quality
+from grasplab.metrics.hull3 import three_cone_quality, three_cone_quality_batch
 
 __all__ = [
     "WrenchSpace",
@@ -458,9 +458,35 @@ def wrench_space_batch(
     starts = np.concatenate([[0], np.cumsum(cnt)])
     eps = np.zeros(b)
     vol = np.zeros(b)
-    reasons: list[str] = []
-    for g in range(b):
+    reasons = [""] * b
+    done = _three_cone_batch(w, keep, starts, eps, vol)
+    for g in np.flatnonzero(~done):
         lo, hi = starts[g], starts[g + 1]
-        eps[g], vol[g], r = _cones_quality(w[lo:hi], keep[lo:hi])
-        reasons.append(r)
+        eps[g], vol[g], reasons[g] = _cones_quality(w[lo:hi], keep[lo:hi])
     return WrenchSpaceBatch(frozen(eps), frozen(vol), frozen(eps > 0), tuple(reasons))
+
+
+def _three_cone_batch(w: np.ndarray, keep: np.ndarray, starts: np.ndarray, eps: np.ndarray, vol: np.ndarray) -> np.ndarray:
+    """The closed form for every grasp of a batch that has three frictional contacts in 6-D,
+    all at once (see :func:`_cones_quality`); fills ``eps`` and ``vol`` of those it solves.
+
+    Returns:
+        (b,) bool: the grasps solved here; the rest need :func:`_cones_quality`.
+    """
+    b = starts.shape[0] - 1
+    done = np.zeros(b, dtype=bool)
+    if w.ndim != 3 or w.shape[2] != 6 or w.shape[1] < 3:
+        return done
+    counts = np.diff(starts)
+    frictionless = np.bincount(np.repeat(np.arange(b), counts)[~keep.all(axis=1)], minlength=b)
+    three = np.flatnonzero((counts == 3) & (frictionless == 0))
+    if three.size == 0:
+        return done
+    cones = w[starts[three, None] + np.arange(3)]  # (G, 3, e, 6)
+    scale = np.sqrt(np.max(np.einsum("gijd,gijd->gij", cones, cones).reshape(three.size, -1), axis=1))
+    live = scale > 0.0
+    e3, v3, ok = three_cone_quality_batch(cones[live], RELATIVE_TOLERANCE * scale[live])
+    solved = three[live][ok]
+    eps[solved], vol[solved] = e3[ok], np.maximum(v3[ok], 0.0)
+    done[solved] = True
+    return done
