@@ -234,6 +234,9 @@ def test_batch_matches_single_calls_with_padding():
         assert batch.force_closure[g] == s.force_closure
         assert batch.reason[g] == s.reason
         assert batch[g].epsilon == batch.epsilon[g]
+    threaded = wrench_space_batch(P, N, mus, 8, 0.1, center=centers, counts=counts, threads=2)
+    assert np.array_equal(threaded.epsilon, batch.epsilon) and np.array_equal(threaded.volume, batch.volume)
+    assert threaded.reason == batch.reason
 
 
 def test_batch_closed_form_three_contacts_matches_single_calls(monkeypatch):
@@ -268,6 +271,8 @@ def test_batch_rejects_bad_shapes():
         wrench_space_batch(np.zeros((2, 3)), np.zeros((2, 3)), 0.5)
     with pytest.raises(MetricsError, match="counts"):
         wrench_space_batch(np.zeros((2, 3, 3)), np.ones((2, 3, 3)), 0.5, counts=[4, 1])
+    with pytest.raises(MetricsError, match="threads"):
+        wrench_space_batch(np.zeros((2, 3, 3)), np.ones((2, 3, 3)), 0.5, threads=0)
 
 
 # ---------------------------------------------------------------- invalid input
