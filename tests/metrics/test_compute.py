@@ -211,3 +211,96 @@ def test_batch_with_two_worker_processes_gives_the_same_table(box):
     two = compute_metrics_batch(contacts, box, energy, workers=2, chunk_size=2)
     assert np.array_equal(one.values, two.values, equal_nan=True)
     assert one.reason == two.reason and one.n_failed == two.n_failed == 1
+
+
+# ---------------------------------------------------------------- batch = one by one
+
+
+def _one_by_one(contacts, obj, energy):
+    """The reference rows: compute_metrics per grasp, the batch's NaN rows for None and errors."""
+    rows = []
+    for c, e in zip(contacts, energy):
+        if c is None:
+            rows.append(GraspMetrics.nan("no contacts", obj.volume_fallback))
+        elif isinstance(c, Exception):
+            rows.append(GraspMetrics.nan(f"invalid input: {c}", obj.volume_fallback))
+        else:
+            rows.append(compute_metrics(c, obj, e))
+    return rows
+
+
+def _hand_variants(g):
+    """The symmetric box grasp on hands of two and four fingers (other finger-count groups)."""
+    two = g.finger < 2
+    jaw = dataclasses.replace(
+        g, points=g.points[two], normals=g.normals[two], finger=g.finger[two], fingertips=g.fingertips[:2],
+        joint_values=g.joint_values[:4], joint_limits=g.joint_limits[:4], joint_finger=g.joint_finger[:4],
+    )
+    tip = g.fingertips[2] + [0.0, 0.0, 0.02]
+    four = dataclasses.replace(
+        g, points=np.vstack([g.points, tip - [0, 0.005, 0]]), normals=np.vstack([g.normals, [0, -1.0, 0]]),
+        finger=np.append(g.finger, 3), fingertips=np.vstack([g.fingertips, tip]),
+    )
+    return [jaw, four]
+
+
+def _varied_batch():
+    """Grasps of every kind the batch path treats apart, with their energy inputs."""
+    rng = np.random.default_rng(11)
+    contacts, energy = [], []
+    for links, palm in [(1, False), (1, True), (2, True), (2, False)]:
+        for _ in range(3):
+            height = rng.uniform(-0.04, 0.04)
+            g, e = box_grasp(links_per_finger=links, palm_contact=palm, jitter=0.004, rng=rng, height=height)
+            contacts.append(g)
+            energy.append(e)
+    g, e = box_grasp()  # symmetric: coplanar sites, contacts level with the centre of mass
+
+    def first(k):
+        return dataclasses.replace(g, points=g.points[:k], normals=g.normals[:k], finger=g.finger[:k])
+
+    no_joints = dataclasses.replace(
+        g, joint_values=np.zeros(0), joint_limits=np.zeros((0, 2)), joint_finger=np.zeros(0, dtype=int)
+    )
+    no_spread = dataclasses.replace(g, spread=None, spread_limits=None)
+    g2, _ = box_grasp(links_per_finger=2, height=0.03, jitter=0.004, rng=rng)
+    many = dataclasses.replace(  # 3 fingertips + 13 contacts: more sites than the halfspace path takes
+        g2, points=np.vstack([g2.points, contacts[-1].points]), normals=np.vstack([g2.normals, contacts[-1].normals]),
+        finger=np.concatenate([g2.finger, contacts[-1].finger]),
+    )
+    contacts += [g, first(0), first(1), first(2), no_spread, no_joints, many]
+    contacts += _hand_variants(g) + [g, None, MetricsError("closing failed")]
+    energy += [e] * 9 + [None] * 3  # the second symmetric grasp has no energy samples
+    return contacts, energy
+
+
+@pytest.mark.parametrize("kind", ["box", "cylinder", "flat"])
+def test_batch_equals_compute_metrics_one_by_one(kind):
+    flat = np.array([[0, 0, 0], [0.05, 0, 0], [0, 0.05, 0], [0.05, 0.05, 0]], dtype=float)
+    obj = {
+        "box": lambda: box_object((0.03, 0.04, 0.08), n_interior=1500),
+        "cylinder": lambda: cylinder_object(0.03, 0.1, 24, n_interior=800),
+        "flat": lambda: ObjectGeometry(flat, flat.mean(axis=0), np.eye(3)),  # no interior samples
+    }[kind]()
+    contacts, energy = _varied_batch()
+    table = compute_metrics_batch(contacts, obj, energy)
+    rows = _one_by_one(contacts, obj, energy)
+    assert table.reason == tuple(m.reason for m in rows)
+    assert table.force_closure.tolist() == [m.force_closure for m in rows]
+    assert table.volume_fallback.tolist() == [m.volume_fallback for m in rows]
+    ref = np.array([m.values for m in rows])
+    assert np.array_equal(np.isnan(table.values), np.isnan(ref))
+    np.testing.assert_allclose(table.values, ref, rtol=1e-12, atol=1e-15)
+    assert table.n_failed == sum(np.isnan(m.values).all() for m in rows)
+    # chunks of any size give the same bits (nothing in a row depends on its neighbours)
+    small = compute_metrics_batch(contacts, obj, energy, chunk_size=5)
+    assert np.array_equal(small.values, table.values, equal_nan=True) and small.reason == table.reason
+
+
+def test_batch_under_raising_float_errors_is_still_one_by_one(box):
+    contacts, energy = _varied_batch()
+    with np.errstate(all="raise"):
+        table = compute_metrics_batch(contacts, box, energy)
+        rows = _one_by_one(contacts, box, energy)
+    assert table.reason == tuple(m.reason for m in rows)
+    assert np.array_equal(table.values, np.array([m.values for m in rows]), equal_nan=True)

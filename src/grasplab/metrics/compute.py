@@ -3,7 +3,9 @@
 The result is a frozen :class:`GraspMetrics` with one field per column of ``METRIC_NAMES`` (in
 that order), a reason for every NaN, and the volume-fallback flag. A grasp without contacts gets
 NaN everywhere with a reason, never zeros. :func:`compute_metrics_batch` never stops over one bad
-grasp: invalid input becomes a NaN row with the error message as its reason.
+grasp: invalid input becomes a NaN row with the error message as its reason. It computes a chunk
+of grasps at once with array operations (the ``*_many`` functions), the same values as
+:func:`compute_metrics` per grasp to rounding, which stays the reference definition.
 """
 
 from __future__ import annotations
@@ -18,14 +20,21 @@ import numpy as np
 from grasplab.errors import MetricsError
 from grasplab.metrics import kinematic as K
 from grasplab.metrics._validate import finite_scalar, frozen
-from grasplab.metrics.energy import GRASPIT_ALIGNMENT_WEIGHT, GRASPIT_LENGTH_UNIT, grasp_energy
+from grasplab.metrics.energy import GRASPIT_ALIGNMENT_WEIGHT, GRASPIT_LENGTH_UNIT, grasp_energy, grasp_energy_many
 from grasplab.metrics.inputs import EnergySamples, GraspContacts, ObjectGeometry
 from grasplab.metrics.names import METRIC_NAMES
-from grasplab.metrics.wrench import wrench_space_checked
+from grasplab.metrics.wrench import wrench_space_batch, wrench_space_checked
 
 __all__ = ["MetricsConfig", "GraspMetrics", "MetricsTable", "compute_metrics", "compute_metrics_batch"]
 
 NAN = float("nan")
+
+# The reasons of a partly defined row, shared by compute_metrics and the batch path so that
+# both say exactly the same.
+_NO_JOINTS = "finger_extension, finger_limit: no finger joints given"
+_NO_SPREAD = "finger_spread: the hand has no spread joint"
+_NO_INTERIOR = "volume_enclosed: the object has no volume to sample"
+_NO_ENERGY = "grasp_energy: no hand sample points given"
 
 
 @dataclass(frozen=True)
@@ -180,23 +189,23 @@ def compute_metrics(
     ext = K.finger_extension(flex)
     lim = K.finger_limit(flex, config.eta, config.lam)
     if np.isnan(ext):
-        reasons.append("finger_extension, finger_limit: no finger joints given")
+        reasons.append(_NO_JOINTS)
     spread = K.finger_spread(contacts.spread, contacts.spread_limits)
     if np.isnan(spread):
-        reasons.append("finger_spread: the hand has no spread joint")
+        reasons.append(_NO_SPREAD)
 
     region = K.grasp_region_points(contacts.fingertips, pts, contacts.palm_position, approach)
     enclosed = K.volume_enclosed(obj.interior_points, region, x_sorted=True)
     if obj.interior_points.shape[0] == 0:
         enclosed = NAN
-        reasons.append("volume_enclosed: the object has no volume to sample")
+        reasons.append(_NO_INTERIOR)
 
     scale = config.torque_scale if config.torque_scale is not None else obj.max_radius
     ws = wrench_space_checked(pts, contacts.normals, config.friction, config.edges, scale, obj.center_of_mass)
 
     if energy is None:
         e = NAN
-        reasons.append("grasp_energy: no hand sample points given")
+        reasons.append(_NO_ENERGY)
     else:
         e = grasp_energy(
             energy.points,
@@ -265,6 +274,10 @@ class MetricsTable:
         return self.values[:, METRIC_NAMES.index(name)]
 
 
+# Errors a grasp's input may cause; the batch turns them into that grasp's NaN row.
+_GRASP_ERRORS = (MetricsError, ValueError, FloatingPointError, np.linalg.LinAlgError)
+
+
 def _safe_metrics(
     c: GraspContacts | Exception | None, obj: ObjectGeometry, e: EnergySamples | None, config: MetricsConfig
 ) -> GraspMetrics:
@@ -275,8 +288,155 @@ def _safe_metrics(
         return GraspMetrics.nan(f"invalid input: {c}", obj.volume_fallback)
     try:
         return compute_metrics(c, obj, e, config)
-    except (MetricsError, ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+    except _GRASP_ERRORS as exc:
         return GraspMetrics.nan(f"invalid input: {exc}", obj.volume_fallback)
+
+
+#: A chunk's rows: values (b, 12), reasons, force closure (b,).
+_Rows = tuple[np.ndarray, list[str], np.ndarray]
+
+
+def _padded(arrays: list[np.ndarray], counts: np.ndarray, fill: float) -> np.ndarray:
+    """(b, max count, ...) array of b arrays (count_i, ...), padding rows set to ``fill``."""
+    out = np.full((len(arrays), int(counts.max())) + arrays[0].shape[1:], fill, dtype=arrays[0].dtype)
+    out[np.arange(out.shape[1]) < counts[:, None]] = np.concatenate(arrays)
+    return out
+
+
+def _energy_many(es: list[EnergySamples | None], config: MetricsConfig) -> np.ndarray:
+    """(b,) grasp energies, NaN where there are no samples.
+
+    Grasps are grouped by sample count (and whether object normals are given), so that each
+    group is a dense array whose row means add exactly as grasp_energy's do.
+    """
+    out = np.full(len(es), NAN)
+    groups: dict[tuple[int, bool], list[int]] = {}
+    for i, e in enumerate(es):
+        if e is not None:
+            groups.setdefault((e.points.shape[0], e.object_normals is None), []).append(i)
+    for (_, no_normals), rows in groups.items():
+        sel = [es[i] for i in rows]
+        out[rows] = grasp_energy_many(
+            np.stack([e.points for e in sel]),
+            np.stack([e.normals for e in sel]),
+            np.stack([e.closest for e in sel]),
+            None if no_normals else np.stack([e.object_normals for e in sel]),
+            config.energy_length_unit,
+            config.energy_alignment_weight,
+        )
+    return out
+
+
+def _metrics_many(
+    cs: list[GraspContacts], es: list[EnergySamples | None], obj: ObjectGeometry, config: MetricsConfig
+) -> _Rows:
+    """compute_metrics of b grasps of one hand (same finger count, each with contacts) at once.
+
+    The same definitions as compute_metrics, as array operations over the grasps
+    (kinematic.*_many, energy.grasp_energy_many, wrench_space_batch), equal to its values to
+    rounding; Python loops over the grasps only gather their arrays and join their reasons.
+    """
+    b, f = len(cs), cs[0].n_fingers
+    n = np.array([c.n_contacts for c in cs])
+    pts = _padded([c.points for c in cs], n, 0.0)
+    nrm = _padded([c.normals for c in cs], n, 0.0)
+    finger = _padded([c.finger for c in cs], n, -2)  # -2: padding, no finger and not the palm
+    mask = np.arange(pts.shape[1]) < n[:, None]
+    tips = np.stack([c.fingertips for c in cs])
+    palm = np.stack([c.palm_position for c in cs])
+    frames = np.stack([c.palm_frame for c in cs])
+    approach = frames[:, :, 2]
+    com, axis = obj.center_of_mass, obj.principal_axes[:, 0]
+
+    # every grasp's joints in one flexion call: finger i of grasp g is slot g * f + i
+    joints = np.array([c.joint_values.shape[0] for c in cs])
+    slot = np.repeat(np.arange(b) * f, joints) + np.concatenate([c.joint_finger for c in cs])
+    flex = K.finger_flexion(
+        np.concatenate([c.joint_values for c in cs]), np.concatenate([c.joint_limits for c in cs]), slot, b * f
+    ).reshape(b, f)
+    ext = K.finger_extension_many(flex)
+    spread = K.finger_spread_many(
+        np.array([NAN if c.spread is None else c.spread for c in cs]),
+        np.array([(NAN, NAN) if c.spread_limits is None else c.spread_limits for c in cs]),
+    )
+    if f == 3:
+        volume = K.grasp_volume_many(tips, palm, approach)
+    else:  # f < 3 is 0 and f > 3 a hull: per grasp
+        volume = np.array([K.grasp_volume(c.fingertips, c.palm_position, c.palm_frame[:, 2]) for c in cs])
+    no_interior = obj.interior_points.shape[0] == 0
+    if no_interior:
+        enclosed = np.full(b, NAN)
+    else:
+        enclosed = K.volume_enclosed_many(obj.interior_points, tips, pts, mask, palm, approach)
+    scale = config.torque_scale if config.torque_scale is not None else obj.max_radius
+    ws = wrench_space_batch(pts, nrm, config.friction, config.edges, scale, center=com, counts=n)
+    energy = _energy_many(es, config)
+
+    values = np.column_stack([
+        K.equilateralness_many(pts, finger, tips),
+        volume,
+        ext,
+        spread,
+        K.finger_limit_many(flex, config.eta, config.lam),
+        K.parallel_symmetry_many(pts, mask, com, axis, obj.hull_vertices),
+        K.perpendicular_symmetry_many(pts, mask, com, axis, obj.hull_vertices),
+        enclosed,
+        K.skewness_many(frames[:, :, config.hand_axis], axis),
+        ws.epsilon,
+        ws.volume,
+        energy,
+    ])
+    reasons = []
+    for i in range(b):
+        why = [_NO_JOINTS] if np.isnan(ext[i]) else []
+        why += [_NO_SPREAD] if np.isnan(spread[i]) else []
+        why += [_NO_INTERIOR] if no_interior else []
+        why += [_NO_ENERGY] if es[i] is None else []
+        reasons.append("; ".join(why))
+    return values, reasons, np.asarray(ws.force_closure, dtype=bool)
+
+
+def _chunk_metrics(
+    chunk: list[tuple[GraspContacts | Exception | None, EnergySamples | None]],
+    obj: ObjectGeometry,
+    config: MetricsConfig,
+) -> _Rows:
+    """The rows of a chunk of batch entries, equal to _safe_metrics of each entry.
+
+    Grasps with contacts (and energy samples or None) go through _metrics_many, one group per
+    finger count. _safe_metrics does the rest: entries without contacts or not a grasp, a group
+    that raised, and rows GraspMetrics would reject (an infinite value, a NaN without reason),
+    so that what is wrong is said exactly as compute_metrics says it. Under np.seterr(...="raise")
+    every entry takes _safe_metrics, the one path that raises FloatingPointError exactly where
+    compute_metrics does.
+    """
+    b = len(chunk)
+    values = np.full((b, len(METRIC_NAMES)), NAN)
+    reasons = [""] * b
+    closure = np.zeros(b, dtype=bool)
+    groups: dict[int, list[int]] = {}
+    raising = "raise" in np.geterr().values()
+    for i, (c, e) in enumerate(chunk):
+        usable = isinstance(c, GraspContacts) and c.n_contacts and (e is None or isinstance(e, EnergySamples))
+        if usable and not raising:
+            groups.setdefault(c.n_fingers, []).append(i)  # type: ignore[union-attr]
+    done = np.zeros(b, dtype=bool)
+    for rows in groups.values():
+        try:
+            with np.errstate(all="ignore"):
+                cs, es = [chunk[i][0] for i in rows], [chunk[i][1] for i in rows]
+                v, r, fc = _metrics_many(cs, es, obj, config)  # type: ignore[arg-type]
+        except _GRASP_ERRORS:
+            continue  # _safe_metrics says which grasp
+        values[rows], closure[rows], done[rows] = v, fc, True
+        for i, why in zip(rows, r):
+            reasons[i] = why
+    said = np.array([bool(r) for r in reasons])
+    unexplained = np.isinf(values).any(axis=1) | (np.isnan(values).any(axis=1) & ~said)
+    for i in np.flatnonzero(~done | unexplained):
+        m = _safe_metrics(chunk[i][0], obj, chunk[i][1], config)  # type: ignore[arg-type]
+        values[i], reasons[i], closure[i] = m.values, m.reason, m.force_closure
+    return values, reasons, closure
 
 
 # Worker-process state: the object and config are sent once per worker, not once per chunk.
@@ -287,9 +447,8 @@ def _worker_init(obj: ObjectGeometry, config: MetricsConfig) -> None:
     _WORKER["obj"], _WORKER["config"] = obj, config
 
 
-def _worker_chunk(chunk: list[tuple[GraspContacts | Exception | None, EnergySamples | None]]) -> list[GraspMetrics]:
-    obj, config = _WORKER["obj"], _WORKER["config"]
-    return [_safe_metrics(c, obj, e, config) for c, e in chunk]  # type: ignore[arg-type]
+def _worker_chunk(chunk: list[tuple[GraspContacts | Exception | None, EnergySamples | None]]) -> _Rows:
+    return _chunk_metrics(chunk, _WORKER["obj"], _WORKER["config"])  # type: ignore[arg-type]
 
 
 def _pool_context() -> multiprocessing.context.BaseContext:
@@ -328,7 +487,8 @@ def compute_metrics_batch(
             the time and qhull holds the GIL, so processes, not threads. The first pool of a
             session starts a fork server (about a second); later calls get their workers from it
             in milliseconds (see :func:`_pool_context`).
-        chunk_size: grasps per task sent to a worker.
+        chunk_size: grasps computed together by array operations (and per task sent to a
+            worker); the values do not depend on it.
 
     Returns:
         A :class:`MetricsTable` with one row per grasp, in input order; the same values whatever
@@ -342,19 +502,16 @@ def compute_metrics_batch(
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
         raise MetricsError(f"chunk_size: expected an integer >= 1, got {chunk_size!r}")
     pairs = [(c, None if energy is None else energy[i]) for i, c in enumerate(contacts)]
+    chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
     if workers == 1 or g <= chunk_size:
-        results = [_safe_metrics(c, obj, e, config) for c, e in pairs]
+        parts = [_chunk_metrics(chunk, obj, config) for chunk in chunks]
     else:
-        chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
         with ProcessPoolExecutor(int(workers), mp_context=_pool_context(), initializer=_worker_init,
                                  initargs=(obj, config)) as ex:
-            results = [m for part in ex.map(_worker_chunk, chunks) for m in part]
-    values = np.full((g, len(METRIC_NAMES)), np.nan)
-    fallback = np.zeros(g, dtype=bool)
-    closure = np.zeros(g, dtype=bool)
-    for i, m in enumerate(results):
-        values[i] = m.values
-        fallback[i] = m.volume_fallback
-        closure[i] = m.force_closure
+            parts = list(ex.map(_worker_chunk, chunks))
+    values = np.concatenate([p[0] for p in parts]) if parts else np.full((0, len(METRIC_NAMES)), NAN)
+    closure = np.concatenate([p[2] for p in parts]) if parts else np.zeros(0, dtype=bool)
+    reasons = tuple(r for p in parts for r in p[1])
     failed = int(np.isnan(values).all(axis=1).sum())
-    return MetricsTable(frozen(values), tuple(m.reason for m in results), frozen(fallback), frozen(closure), failed)
+    fallback = np.full(g, obj.volume_fallback)  # every row, NaN rows included, as compute_metrics flags it
+    return MetricsTable(frozen(values), reasons, frozen(fallback), frozen(closure), failed)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["grasp_energy", "GRASPIT_LENGTH_UNIT", "GRASPIT_ALIGNMENT_WEIGHT"]
+__all__ = ["grasp_energy", "grasp_energy_many", "GRASPIT_LENGTH_UNIT", "GRASPIT_ALIGNMENT_WEIGHT"]
 
 #: GraspIt! measures distances in millimetres.
 GRASPIT_LENGTH_UNIT = 1e-3
@@ -57,3 +57,34 @@ def grasp_energy(
         else:
             align = np.where(touching, 0.0, align)
     return float(np.mean(d / length_unit + alignment_weight * align))
+
+
+def grasp_energy_many(
+    points: np.ndarray,
+    normals: np.ndarray,
+    closest: np.ndarray,
+    object_normals: np.ndarray | None = None,
+    length_unit: float = GRASPIT_LENGTH_UNIT,
+    alignment_weight: float = GRASPIT_ALIGNMENT_WEIGHT,
+) -> np.ndarray:
+    """:func:`grasp_energy` of b hand poses with k samples each, the same operations batched.
+
+    Args:
+        points, normals, closest: (b, k, 3) float (as :func:`grasp_energy`'s (k, 3)).
+        object_normals: (b, k, 3) or None.
+        length_unit, alignment_weight: as :func:`grasp_energy`.
+
+    Returns:
+        (b,) energies, each equal to :func:`grasp_energy` of its row (the mean over a row of k
+        contiguous values adds in the same order as over k values alone).
+    """
+    gap = closest - points
+    d = np.linalg.norm(gap, axis=-1)
+    touching = d <= 1e-9
+    u = gap / np.where(touching, 1.0, d)[..., None]
+    align = 1.0 - np.sum(normals * u, axis=-1)
+    if object_normals is not None:
+        align = np.where(touching, 1.0 + np.sum(normals * object_normals, axis=-1), align)
+    else:
+        align = np.where(touching, 0.0, align)
+    return np.mean(d / length_unit + alignment_weight * align, axis=-1)
