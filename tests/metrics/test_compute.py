@@ -202,15 +202,19 @@ def test_config_and_result_checks():
         GraspMetrics.nan("")
 
 
-def test_batch_with_two_worker_processes_gives_the_same_table(box):
+def test_batch_with_two_worker_processes_or_threads_gives_the_same_table(box):
     rng = np.random.default_rng(5)
     grasps = [box_grasp(jitter=0.003, rng=rng) for _ in range(6)]
     contacts = [g for g, _ in grasps] + [None]
     energy = [e for _, e in grasps] + [None]
     one = compute_metrics_batch(contacts, box, energy)
-    two = compute_metrics_batch(contacts, box, energy, workers=2, chunk_size=2)
-    assert np.array_equal(one.values, two.values, equal_nan=True)
-    assert one.reason == two.reason and one.n_failed == two.n_failed == 1
+    for kw in ({"workers": 2}, {"threads": 2}):
+        two = compute_metrics_batch(contacts, box, energy, chunk_size=2, **kw)
+        assert np.array_equal(one.values, two.values, equal_nan=True)
+        assert np.array_equal(one.force_closure, two.force_closure)
+        assert one.reason == two.reason and one.n_failed == two.n_failed == 1
+    with pytest.raises(MetricsError, match="threads"):
+        compute_metrics_batch(contacts, box, energy, threads=0)
 
 
 # ---------------------------------------------------------------- batch = one by one
@@ -264,7 +268,7 @@ def _varied_batch():
     )
     no_spread = dataclasses.replace(g, spread=None, spread_limits=None)
     g2, _ = box_grasp(links_per_finger=2, height=0.03, jitter=0.004, rng=rng)
-    many = dataclasses.replace(  # 3 fingertips + 13 contacts: more sites than the halfspace path takes
+    many = dataclasses.replace(  # 3 fingertips + 13 contacts: a large region
         g2, points=np.vstack([g2.points, contacts[-1].points]), normals=np.vstack([g2.normals, contacts[-1].normals]),
         finger=np.concatenate([g2.finger, contacts[-1].finger]),
     )

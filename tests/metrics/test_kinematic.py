@@ -252,34 +252,3 @@ def test_volume_enclosed_bisection_path_agrees():
         region = rng.normal(0, 0.04, (8, 3))
         assert volume_enclosed(s, region, x_sorted=True) == volume_enclosed(s, region)
 
-
-@pytest.mark.parametrize("snapped", [False, True])
-def test_volume_enclosed_many_counts_the_samples_the_hull_per_grasp_counts(snapped):
-    # Random grasps (sites behind the palm included) and, snapped to a 1 cm lattice shared with
-    # the samples, degenerate ones: coplanar and collinear sites, samples on facets, flat regions.
-    from grasplab.metrics.inputs import ObjectGeometry
-    from grasplab.metrics.kinematic import volume_enclosed_many
-
-    rng = np.random.default_rng(21 + snapped)
-    if snapped:
-        axis = np.arange(-0.05, 0.0501, 0.01)
-        lattice = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), -1).reshape(-1, 3)
-        obj = ObjectGeometry(lattice, np.zeros(3), np.eye(3), interior_points=lattice)
-    else:
-        obj = cylinder_object(0.03, 0.1, 24, n_interior=800)
-    for f, n_max in [(1, 3), (2, 5), (3, 6), (4, 11)]:  # 4 + 11 sites: the hull-per-grasp path too
-        b = 12
-        n = rng.integers(1, n_max + 1, b)
-        tips, pts = rng.normal(0, 0.04, (b, f, 3)), rng.normal(0, 0.04, (b, n_max, 3))
-        palm = rng.normal(0, 0.04, (b, 3))
-        approach = rng.normal(size=(b, 3))
-        if snapped:
-            tips, pts, palm = (np.round(x / 0.01) * 0.01 for x in (tips, pts, palm))
-            approach = np.eye(3)[rng.integers(0, 3, b)] * rng.choice([-1.0, 1.0], (b, 1))
-            pts[: b // 3] = pts[: b // 3] * [1, 1, 0] + palm[: b // 3, None] * [0, 0, 1]  # some in one plane
-        approach /= np.linalg.norm(approach, axis=1, keepdims=True)
-        mask = np.arange(n_max) < n[:, None]
-        got = volume_enclosed_many(obj.interior_points, tips, pts, mask, palm, approach)
-        for g in range(b):
-            region = grasp_region_points(tips[g], pts[g][: n[g]], palm[g], approach[g])
-            assert got[g] == volume_enclosed(obj.interior_points, region, x_sorted=True), (f, g)

@@ -10,9 +10,8 @@ of grasps at once with array operations (the ``*_many`` functions), the same val
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -439,33 +438,6 @@ def _chunk_metrics(
     return values, reasons, closure
 
 
-# Worker-process state: the object and config are sent once per worker, not once per chunk.
-_WORKER: dict[str, object] = {}
-
-
-def _worker_init(obj: ObjectGeometry, config: MetricsConfig) -> None:
-    _WORKER["obj"], _WORKER["config"] = obj, config
-
-
-def _worker_chunk(chunk: list[tuple[GraspContacts | Exception | None, EnergySamples | None]]) -> _Rows:
-    return _chunk_metrics(chunk, _WORKER["obj"], _WORKER["config"])  # type: ignore[arg-type]
-
-
-def _pool_context() -> multiprocessing.context.BaseContext:
-    """Where worker processes come from: ``forkserver`` where the platform has it, else ``spawn``.
-
-    Neither forks the caller's live process (its BLAS threads, a MuJoCo model). The forkserver is
-    a fresh interpreter started by the first pool (about a second, importing grasplab.metrics
-    once); every later pool forks its workers from it instead of starting new interpreters
-    (a pool of 2 in 0.3-0.4 s instead of 1.9-2.6 s on the loaded 2-core machine, BENCHMARKS.md).
-    """
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["grasplab.metrics.compute"])
-        return ctx
-    return multiprocessing.get_context("spawn")
-
-
 def compute_metrics_batch(
     contacts: Sequence[GraspContacts | Exception | None],
     obj: ObjectGeometry,
@@ -473,6 +445,7 @@ def compute_metrics_batch(
     config: MetricsConfig = MetricsConfig(),
     workers: int = 1,
     chunk_size: int = 64,
+    threads: int = 1,
 ) -> MetricsTable:
     """:func:`compute_metrics` over many grasps of one object; one bad grasp never stops the rest.
 
@@ -483,12 +456,13 @@ def compute_metrics_batch(
         obj: the object all grasps hold.
         energy: g energy inputs (entries may be None), or None for none at all.
         config: metric parameters.
-        workers: processes to spread the grasps over (1 = this process). The hulls dominate
-            the time and qhull holds the GIL, so processes, not threads. The first pool of a
-            session starts a fork server (about a second); later calls get their workers from it
-            in milliseconds (see :func:`_pool_context`).
+        workers: processes to spread the grasps over (1 = this process): joblib's loky
+            workers, started by the first call of a session (about a second) and reused by
+            later calls.
         chunk_size: grasps computed together by array operations (and per task sent to a
             worker); the values do not depend on it.
+        threads: threads in this process when ``workers`` is 1, one chunk each: scipy's qhull
+            releases the GIL, and the hulls are most of the time (no start-up cost).
 
     Returns:
         A :class:`MetricsTable` with one row per grasp, in input order; the same values whatever
@@ -501,14 +475,21 @@ def compute_metrics_batch(
         raise MetricsError(f"workers: expected an integer >= 1, got {workers!r}")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
         raise MetricsError(f"chunk_size: expected an integer >= 1, got {chunk_size!r}")
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise MetricsError(f"threads: expected an integer >= 1, got {threads!r}")
     pairs = [(c, None if energy is None else energy[i]) for i, c in enumerate(contacts)]
     chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
-    if workers == 1 or g <= chunk_size:
-        parts = [_chunk_metrics(chunk, obj, config) for chunk in chunks]
+    if workers > 1 and len(chunks) > 1:
+        # joblib's loky processes: started once per session and reused by later calls (a pool
+        # per call would cost more than a call's work on a table of a few hundred grasps)
+        from joblib import Parallel, delayed
+
+        parts = Parallel(n_jobs=int(workers), backend="loky")(delayed(_chunk_metrics)(c, obj, config) for c in chunks)
+    elif threads > 1 and len(chunks) > 1:
+        with ThreadPoolExecutor(int(threads)) as ex:
+            parts = list(ex.map(lambda chunk: _chunk_metrics(chunk, obj, config), chunks))
     else:
-        with ProcessPoolExecutor(int(workers), mp_context=_pool_context(), initializer=_worker_init,
-                                 initargs=(obj, config)) as ex:
-            parts = list(ex.map(_worker_chunk, chunks))
+        parts = [_chunk_metrics(chunk, obj, config) for chunk in chunks]
     values = np.concatenate([p[0] for p in parts]) if parts else np.full((0, len(METRIC_NAMES)), NAN)
     closure = np.concatenate([p[2] for p in parts]) if parts else np.zeros(0, dtype=bool)
     reasons = tuple(r for p in parts for r in p[1])

@@ -137,7 +137,11 @@ def three_cone_quality_batch(cones: np.ndarray, tolerance: np.ndarray) -> tuple[
     det_basis = np.abs(np.linalg.det(basis))
     norms = np.prod(np.sqrt(np.einsum("gdk,gdk->gk", basis, basis)), axis=1)
     ok = np.isfinite(det_basis) & (norms > 0) & (det_basis >= (216.0 / MAX_CONDITION) * norms)
-    basis = np.where(ok[:, None, None], basis, np.eye(6))  # keep the solves regular; rows not ok are dropped
+    if not ok.all():  # enumerate only where B is well conditioned (parallel normals are common)
+        eps, vol = nan, nan.copy()
+        if ok.any():
+            eps[ok], vol[ok], ok[ok] = three_cone_quality_batch(cones[ok], tolerance[ok])
+        return eps, vol, ok
     inv_basis = np.linalg.inv(basis)
     alpha = np.einsum("gkd,gid->gik", inv_basis, a - g[:, None, :]).reshape(n_g, 3, 3, 2)  # alpha[g, i, k]
     gamma = np.einsum("gkd,gd->gk", inv_basis, g)  # B^-1 g: the origin sits at -gamma in x coordinates

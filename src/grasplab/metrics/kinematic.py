@@ -8,10 +8,6 @@ functions here do not re-validate their arrays (:mod:`grasplab.metrics.inputs` d
 
 from __future__ import annotations
 
-from functools import lru_cache
-from itertools import combinations
-from math import comb
-
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
@@ -558,118 +554,6 @@ def perpendicular_symmetry_many(
     return 0.5 + 0.5 * _row_mean(ratio, mask)
 
 
-def _subsets(m: np.ndarray, r: int) -> tuple[np.ndarray, np.ndarray]:
-    """Every r-subset of each grasp's first m[g] sites: (rows,) grasp index, (rows, r) site indices.
-
-    The subsets of range(max m) are listed in colex order (by largest element first), so that
-    those of range(k) are the first C(k, r) of them: each grasp takes a prefix.
-    """
-    every = _colex(int(m.max()), r)
-    count = np.array([comb(int(k), r) for k in m])
-    grasp = np.repeat(np.arange(m.shape[0]), count)
-    rank = np.arange(grasp.shape[0]) - np.repeat(np.cumsum(count) - count, count)
-    return grasp, every[rank]
-
-
-@lru_cache(maxsize=None)
-def _colex(m: int, r: int) -> np.ndarray:
-    """(C(m, r), r) int: the r-subsets of range(m) in colex order."""
-    c = sorted(combinations(range(m), r), key=lambda s: s[::-1])
-    return np.array(c, dtype=np.int64).reshape(-1, r)
-
-
-def _supporting(
-    points: np.ndarray, real: np.ndarray, normals: np.ndarray, offsets: np.ndarray, eps: np.ndarray
-) -> np.ndarray:
-    """(k,) whether each plane (unit normal (k, 3), offset (k,)) has all real points of its grasp
-    (points (k, m, 3), real (k, m)) on its inner side, normal . x + offset <= eps (k,)."""
-    side = _dot(points, normals[:, None, :]) + offsets[:, None]
-    return np.all((side <= eps[:, None]) | ~real, axis=1)
-
-
-def _region_halfspaces(
-    sites: np.ndarray,
-    proj: np.ndarray,
-    heights: np.ndarray,
-    real: np.ndarray,
-    approach: np.ndarray,
-    palm_position: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Facet planes of the grasp regions (:func:`grasp_region_points`) of b grasps, without qhull.
-
-    A region is the hull of its sites q_i (fingertips and contacts) and their projections onto
-    the palm plane, q_i - h_i a. Above each site's footprint it reaches up to the higher of the
-    two points (``top``) and down to the lower one (``bottom``), so its facets are of three kinds:
-    planes through three tops with all tops below (normal . a > 0), through three bottoms with all
-    bottoms above, and vertical planes through two sites with all sites on one side. Trying every
-    triple and pair finds them all (plus harmless duplicates); it is cheap for the few sites of a
-    grasp and needs no hull call per grasp. The palm plane itself (every top or every bottom in it)
-    is one candidate of its own instead of every triple of projections.
-
-    Args:
-        sites: (b, m, 3) float, metres, the real ones first (real (b, m) marks them).
-        proj: (b, m, 3) float, metres: their projections onto the palm plane.
-        heights: (b, m) float, metres: h_i = (q_i - palm) . a.
-        approach: (b, 3) unit palm normals a; palm_position (b, 3).
-
-    Returns:
-        normals (k, 3) unit and offsets (k,) of the planes (normal . x + offset <= 0 inside),
-        grouped by grasp: grasp g's are rows first[g]:first[g + 1]; and flat (b,) bool, the
-        regions without volume (all sites in the palm plane, or their footprints on one line).
-    """
-    b = sites.shape[0]
-    m = np.count_nonzero(real, axis=1)
-    above = (heights >= 0)[..., None]
-    size = np.max(np.where(real[..., None], np.abs(sites - sites[:, :1]), 0.0), axis=(1, 2))
-    size += np.max(np.where(real, np.abs(heights), 0.0), axis=1)
-    eps = 1e-12 * size  # slack of the supporting test: far above rounding, far below any sample spacing
-    grasp_of, normals, offsets = [], [], []
-
-    tri_grasp, tri = _subsets(m, 3)
-    for points, up in ((np.where(above, sites, proj), 1.0), (np.where(above, proj, sites), -1.0)):
-        p = points[tri_grasp[:, None], tri]  # (t, 3, 3)
-        n = cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-        rise = _dot(n, approach[tri_grasp])
-        n = n * np.where(rise * up < 0, -1.0, 1.0)[:, None]  # outward: up for tops, down for bottoms
-        length = np.sqrt(_dot(n, n))
-        ok = (np.abs(rise) > 1e-9 * length) & (length > 0)  # not vertical, not degenerate
-        ok &= np.any(heights[tri_grasp[:, None], tri] * up > 0, axis=1)  # not the palm plane
-        n = n / np.where(ok, length, 1.0)[:, None]
-        d = -_dot(n, p[:, 0])
-        ok &= _supporting(points[tri_grasp], real[tri_grasp], n, d, eps[tri_grasp])
-        flush = np.all((heights * up <= eps[:, None]) | ~real, axis=1)  # every site on or across the palm
-        grasp_of += [tri_grasp[ok], np.flatnonzero(flush)]
-        normals += [n[ok], (up * approach)[flush]]
-        offsets += [d[ok], -up * _dot(approach, palm_position)[flush]]
-
-    pair_grasp, pair = _subsets(m, 2)
-    q = sites[pair_grasp[:, None], pair]  # (p, 2, 3)
-    n = cross(q[:, 1] - q[:, 0], approach[pair_grasp])  # horizontal
-    length = np.sqrt(_dot(n, n))
-    ok = length > 1e-9 * size[pair_grasp]
-    n = n / np.where(ok, length, 1.0)[:, None]
-    d = -_dot(n, q[:, 0])
-    out = ok & _supporting(sites[pair_grasp], real[pair_grasp], n, d, eps[pair_grasp])
-    back = ok & _supporting(sites[pair_grasp], real[pair_grasp], -n, -d, eps[pair_grasp])
-    grasp_of += [pair_grasp[out], pair_grasp[back]]
-    normals += [n[out], -n[back]]
-    offsets += [d[out], -d[back]]
-
-    flat = np.ones(b, dtype=bool)
-    flat[pair_grasp[ok]] = False  # two distinct footprints
-    flat[pair_grasp[out & back]] = True  # ... but every footprint on their line
-    flat |= np.all((np.abs(heights) <= eps[:, None]) | ~real, axis=1)
-    g = np.concatenate(grasp_of)
-    order = np.argsort(g, kind="stable")
-    first = np.searchsorted(g[order], np.arange(b + 1))
-    return np.concatenate(normals)[order], np.concatenate(offsets)[order], first, flat
-
-
-#: Most sites (fingertips + contacts) a region may have for :func:`_region_halfspaces`: its
-#: C(m, 3) triples times m sites grow faster than a hull per grasp costs (220 x 12 at 12).
-_FEW_SITES = 12
-
-
 def volume_enclosed_many(
     interior_points: np.ndarray,
     fingertips: np.ndarray,
@@ -678,12 +562,8 @@ def volume_enclosed_many(
     palm_position: np.ndarray,
     approach: np.ndarray,
 ) -> np.ndarray:
-    """:func:`volume_enclosed` (``x_sorted=True``) of the :func:`grasp_region_points` of b grasps.
-
-    Regions of at most ``_FEW_SITES`` sites take their facets from :func:`_region_halfspaces`
-    (all at once, no hull per grasp; the same planes as qhull's to rounding, so only a sample
-    within rounding of the 1e-12 tolerance could come out differently); larger ones call
-    :func:`volume_enclosed`.
+    """:func:`volume_enclosed` (``x_sorted=True``) of the :func:`grasp_region_points` of b grasps
+    (one qhull hull per region).
 
     Args:
         interior_points: (s, 3) float, metres, sorted by x.
@@ -695,48 +575,11 @@ def volume_enclosed_many(
     Returns:
         (b,) fractions in [0, 1].
     """
-    out = np.zeros(points.shape[0])
-    if interior_points.shape[0] == 0:
-        return out
-    sites = np.concatenate([fingertips, points], axis=1)
-    real = np.concatenate([np.ones(fingertips.shape[:2], dtype=bool), mask], axis=1)
-    m = np.count_nonzero(real, axis=1)
-    few = np.flatnonzero(m <= _FEW_SITES)
-    if few.size:
-        w = int(m[few].max())  # real sites come first: the rest of the padding is not needed
-        out[few] = _enclosed_fraction(interior_points, sites[few, :w], real[few, :w], palm_position[few], approach[few])
-    for g in np.flatnonzero(m > _FEW_SITES):
-        region = grasp_region_points(fingertips[g], points[g][mask[g]], palm_position[g], approach[g])
-        out[g] = volume_enclosed(interior_points, region, x_sorted=True)
-    return out
-
-
-#: Rows that pick +y, -y, +z, -z out of a point: the box test as part of the facet product.
-_BOX_YZ = np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
-
-
-def _enclosed_fraction(
-    interior_points: np.ndarray, sites: np.ndarray, real: np.ndarray, palm_position: np.ndarray, approach: np.ndarray
-) -> np.ndarray:
-    """volume_enclosed_many's fractions for regions of few sites (b, m, 3), real (b, m)."""
-    out = np.zeros(sites.shape[0])
-    heights = _dot(sites - palm_position[:, None], approach[:, None])
-    proj = sites - heights[..., None] * approach[:, None]  # grasp_region_points' projections
-    lo = np.where(real[..., None], np.minimum(sites, proj), np.inf).min(axis=1)
-    hi = np.where(real[..., None], np.maximum(sites, proj), -np.inf).max(axis=1)
-    normals, offsets, first, flat = _region_halfspaces(sites, proj, heights, real, approach, palm_position)
-    cols = np.ascontiguousarray(interior_points.T)  # (3, s): a slab's coordinates are contiguous rows
-    start = np.searchsorted(cols[0], lo[:, 0], side="left")
-    stop = np.searchsorted(cols[0], hi[:, 0], side="right")
-    for g in np.flatnonzero(~flat & (stop > start)):
-        # the box in y and z (x is inside by the slab; rows of 0 and +-1 give the coordinates
-        # exactly) and every facet, normal . x <= 1e-12 - offset, in one product
-        rows = slice(first[g], first[g + 1])
-        planes = np.concatenate([_BOX_YZ, normals[rows]])
-        bounds = np.concatenate([(hi[g, 1], -lo[g, 1], hi[g, 2], -lo[g, 2]), 1e-12 - offsets[rows]])
-        inside = np.all(planes @ cols[:, start[g] : stop[g]] <= bounds[:, None], axis=0)
-        out[g] = float(np.count_nonzero(inside)) / interior_points.shape[0]
-    return out
+    return np.array([
+        volume_enclosed(interior_points, grasp_region_points(fingertips[g], points[g][mask[g]], palm_position[g],
+                                                             approach[g]), x_sorted=True)
+        for g in range(points.shape[0])
+    ], dtype=np.float64).reshape(-1)
 
 
 def skewness_many(hand_axis: np.ndarray, object_axis: np.ndarray) -> np.ndarray:
