@@ -55,6 +55,7 @@ from grasplab.metrics import (
     ObjectGeometry,
     PerturbationModel,
     compute_metrics,
+    compute_metrics_batch,
     perturb_pose,
     robust_column_names,
     sample_perturbations,
@@ -69,6 +70,7 @@ __all__ = [
     "energy_samples",
     "grasp_contacts",
     "metrics_of_closed",
+    "metrics_of_closed_many",
     "metrics_summary",
     "object_geometry",
     "run_metrics",
@@ -239,6 +241,49 @@ def metrics_of_closed(result: AutograspResult, hand: Hand, geo: ObjectGeometry, 
     return compute_metrics(grasp_contacts(r, hand), geo, energy_samples(r, surface), config)
 
 
+def metrics_of_closed_many(results: Sequence[AutograspResult | Exception], hand: Hand, geo: ObjectGeometry,
+                           surface: ObjectSurface, config: MetricsConfig,
+                           merge_radius: float) -> tuple[np.ndarray, list[str]]:
+    """:func:`metrics_of_closed` of many closed grasps of one object, in one
+    :func:`~grasplab.metrics.compute_metrics_batch` call (its array path is several times faster
+    per grasp than one call each).
+
+    Args:
+        results: closed grasps (an entry may be the exception closing it raised).
+        hand, geo, surface, config, merge_radius: as for :func:`metrics_of_closed`.
+
+    Returns:
+        values (n, 12) aligned with ``METRIC_NAMES`` (NaN rows for infeasible grasps, grasps
+        without contacts and errors) and n reasons ("" when every value is defined).
+    """
+    n = len(results)
+    values = np.full((n, len(METRIC_NAMES)), np.nan)
+    reasons = [""] * n
+    rows, contacts, energy = [], [], []
+    for i, res in enumerate(results):
+        try:
+            if isinstance(res, Exception):
+                raise res
+            if not res.feasible:
+                reasons[i] = res.reason
+                continue
+            r = res.merged(merge_radius)
+            if r.n_contacts == 0:
+                reasons[i] = "no contacts"
+                continue
+            contacts.append(grasp_contacts(r, hand))
+            energy.append(energy_samples(r, surface))
+            rows.append(i)
+        except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the table
+            reasons[i] = f"error: {type(exc).__name__}: {exc}"
+    if rows:
+        table = compute_metrics_batch(contacts, geo, energy, config)
+        values[rows] = table.values
+        for i, why in zip(rows, table.reason):
+            reasons[i] = why
+    return values, reasons
+
+
 def compute_grasp_metrics(
     grasps: Sequence[Grasp] | pd.DataFrame,
     hand: Hand,
@@ -297,21 +342,19 @@ def compute_grasp_metrics(
                     results.append(ag.close_grasp(glist[i], samples=True))
                 except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the table
                     results.append(exc)
-        for i, res in zip(chunk, results):
+        values[chunk], why = metrics_of_closed_many(results, hand, geo, surface, config, merge_radius)
+        for i, res, reason in zip(chunk, results, why):
             g = glist[i]
-            try:
-                if isinstance(res, Exception):
-                    raise res
-                m = metrics_of_closed(res, hand, geo, surface, config, merge_radius)
-                values[i] = m.values
-                reasons[i] = m.reason
-                if res.feasible and not res.converged:
-                    warnings[i] = "; ".join(filter(None, [warnings[i], "autograsp did not converge"]))
-                if rob is not None and res.feasible:
+            reasons[i] = reason
+            closed = not isinstance(res, Exception) and res.feasible
+            if closed and not res.converged:
+                warnings[i] = "; ".join(filter(None, [warnings[i], "autograsp did not converge"]))
+            if closed and rob is not None:
+                try:
                     rob[i] = _robust_row(g, hand, ag, geo, surface, config, robust, base, merge_radius)
-            except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the table
-                values[i] = np.nan
-                reasons[i] = f"error: {type(exc).__name__}: {exc}"
+                except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the table
+                    values[i] = np.nan
+                    reasons[i] = f"error: {type(exc).__name__}: {exc}"
             if g.object != obj.name:
                 warnings[i] = "; ".join(filter(None, [warnings[i], f"grasp names object {g.object!r}, computed on {obj.name!r}"]))
         if progress is not None:

@@ -9,7 +9,7 @@ candidate grasps of one object it
    grasps obey the rule the seed grasps were drawn under);
 2. closes the rest kinematically in one ``close_many`` call and computes the twelve metrics of
    each exactly as :func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics` does (its
-   per-grasp step ``metrics_of_closed``), with the AutoGrasper, the object geometry and the surface
+   closed-grasp step ``metrics_of_closed_many``), with the AutoGrasper, the object geometry and the surface
    sample built once per object and reused for every round;
 3. discards candidates without usable metrics (no contact, ...) and scores the others with
    the fitted pipeline in one call (:func:`grasplab.search.model_evaluation`).
@@ -33,7 +33,7 @@ from scipy import stats
 
 from grasplab.data import model_inputs
 from grasplab.errors import GraspLabError, ReportError, SearchError, SimError
-from grasplab.experiments.grasp_metrics import ObjectSurface, metrics_of_closed, object_geometry
+from grasplab.experiments.grasp_metrics import ObjectSurface, metrics_of_closed_many, object_geometry
 from grasplab.experiments.sampling import SAMPLER_SETTINGS
 from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand, write_grasps
@@ -122,19 +122,13 @@ class GraspScorer:
         todo = [i for i in range(n) if not why[i]]
         if todo:
             rows = []
-            for i, res in zip(todo, self._close([gl[i] for i in todo])):
-                if isinstance(res, Exception):
-                    why[i] = f"error: {type(res).__name__}: {res}"
+            values, reasons = metrics_of_closed_many(self._close([gl[i] for i in todo]), self.hand, self._geometry,
+                                                     self._surface, self.config, self.merge_radius)
+            for i, v, reason in zip(todo, values, reasons):
+                if reason or not np.isfinite(v).all():
+                    why[i] = reason or "missing metric values"
                     continue
-                try:
-                    m = metrics_of_closed(res, self.hand, self._geometry, self._surface, self.config, self.merge_radius)
-                except Exception as exc:  # noqa: BLE001 - one bad grasp never stops the round (as in compute_grasp_metrics)
-                    why[i] = f"error: {type(exc).__name__}: {exc}"
-                    continue
-                if m.reason or not np.isfinite(m.values).all():
-                    why[i] = m.reason or "missing metric values"
-                    continue
-                rows.append((i, {"object": self.obj.name, **dict(zip(METRIC_NAMES, m.values))}))
+                rows.append((i, {"object": self.obj.name, **dict(zip(METRIC_NAMES, v))}))
             if rows:
                 frame = pd.DataFrame([r for _, r in rows])
                 X[[i for i, _ in rows]] = model_inputs(frame, self.model.feature_names, f"candidates of {self.obj.name}")
