@@ -478,6 +478,9 @@ def compute_metrics_batch(
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise MetricsError(f"threads: expected an integer >= 1, got {threads!r}")
     pairs = [(c, None if energy is None else energy[i]) for i, c in enumerate(contacts)]
+    parallel = max(int(workers), int(threads))
+    if parallel > 1:  # several chunks per worker or thread, so that they finish together
+        chunk_size = min(int(chunk_size), max(8, -(-g // (4 * parallel))))
     chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
     if workers > 1 and len(chunks) > 1:
         # joblib's loky processes: started once per session and reused by later calls (a pool
