@@ -35,6 +35,7 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.spatial import ConvexHull
 
+import grasplab.metrics.compute as compute_module
 import grasplab.metrics.wrench as wrench_module
 from grasplab.metrics import GraspContacts, MetricsConfig, compute_metrics_batch
 from grasplab.metrics.examples import box_grasp, box_object, cylinder_object
@@ -110,32 +111,6 @@ def _time(fn, repeats: int) -> float:
     return best
 
 
-def _noop(x):
-    return x
-
-
-def pool_start(rounds: int) -> None:
-    """Seconds to start a pool of 2 workers (importing grasplab.metrics) and run a trivial map:
-    freshly spawned interpreters (the previous code) vs compute_metrics_batch's fork server."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    from grasplab.metrics.compute import _pool_context
-
-    times: dict[str, list[float]] = {"spawn": [], "forkserver": []}
-    for _ in range(rounds):
-        for label, ctx in (("spawn", multiprocessing.get_context("spawn")), ("forkserver", _pool_context())):
-            t = time.perf_counter()
-            with ProcessPoolExecutor(2, mp_context=ctx, initializer=__import__, initargs=("grasplab.metrics.compute",)) as ex:
-                list(ex.map(_noop, range(4)))
-            times[label].append(time.perf_counter() - t)
-    fs = times["forkserver"]
-    print(f"| start a pool of 2 metrics workers, {rounds} rounds alternating | spawn (previous) "
-          f"{', '.join(f'{x:.2f}' for x in times['spawn'])} s; fork server first {fs[0]:.2f} s (starts the server), then "
-          f"{', '.join(f'{x:.2f}' for x in fs[1:])} s; {_load()} | `.venv/bin/python benchmarks/bench_metrics.py --pool-start {rounds}` "
-          f"| {_machine()} | {dt.date.today().isoformat()} |")
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400, help="grasps per contact pattern")
@@ -143,12 +118,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="best of this many timed runs (alternating before/after)")
     ap.add_argument("--edges", type=int, default=8, help="friction-cone edges (default 8, as GraspIt!/Dex-Net)")
     ap.add_argument("--dexnet", type=int, default=5, help="grasps per pattern for the slow Dex-Net-style epsilon")
-    ap.add_argument("--pool-start", type=int, default=0, metavar="ROUNDS",
-                    help="only time starting worker pools (spawn vs fork server), ROUNDS times each")
     args = ap.parse_args()
-    if args.pool_start:
-        pool_start(args.pool_start)
-        return
 
     cfg = MetricsConfig(friction=0.5, edges=args.edges)
     cmd = (f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} "
@@ -157,13 +127,18 @@ def main() -> None:
     machine = _machine()
     objects = {"box": box_object((0.03, 0.04, 0.08)), "cylinder": cylinder_object(CYL_RADIUS, CYL_HALF_HEIGHT)}
     real_quality, real_closed = wrench_module._cones_quality, wrench_module.three_cone_quality
+    real_batch, real_closed_batch = compute_module.wrench_space_batch, wrench_module.three_cone_quality_batch
     clock = [0.0]
 
-    def timed_quality(w, keep):
+    def timed_batch(*a, **k):
         t = time.perf_counter()
-        out = real_quality(w, keep)
+        out = real_batch(*a, **k)
         clock[0] += time.perf_counter() - t
         return out
+
+    def no_closed_form(cones, tolerance):
+        nan = np.full(cones.shape[0], np.nan)
+        return nan, nan, np.zeros(cones.shape[0], dtype=bool)
 
     rows = []
     print(f"# start: {_load()}")
@@ -181,16 +156,19 @@ def main() -> None:
         modes = ("after", "before") if args.workers == 1 else ("after",)
         for _ in range(args.repeats):
             for mode in modes:
-                wrench_module.three_cone_quality = real_closed if mode == "after" else (lambda *a, **k: None)
-                wrench_module._cones_quality = timed_quality
+                if mode == "before":
+                    wrench_module.three_cone_quality = lambda *a, **k: None
+                    wrench_module.three_cone_quality_batch = no_closed_form
+                compute_module.wrench_space_batch = timed_batch
                 clock[0] = 0.0
                 try:
                     t0 = time.perf_counter()
                     tables[mode] = compute_metrics_batch(contacts, obj, energy, cfg, workers=args.workers, chunk_size=100)
                     elapsed = time.perf_counter() - t0
                 finally:
-                    wrench_module._cones_quality = real_quality
+                    compute_module.wrench_space_batch = real_batch
                     wrench_module.three_cone_quality = real_closed
+                    wrench_module.three_cone_quality_batch = real_closed_batch
                 if elapsed < best[mode][0]:
                     best[mode] = (elapsed, clock[0])
         for t in tables.values():
