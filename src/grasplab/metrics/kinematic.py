@@ -386,18 +386,14 @@ def volume_enclosed(interior_points: np.ndarray, region_points: np.ndarray, x_so
         return 0.0  # flat region (qhull: initial simplex is flat)
     if hull.volume <= 0.0:
         return 0.0
-    lo, hi = region_points.min(axis=0), region_points.max(axis=0)
     if x_sorted:
-        # samples sorted by x: the slab lo_x <= x <= hi_x by bisection, then the box test
+        # samples sorted by x: only the slab lo_x <= x <= hi_x can be inside (bisection)
         xs = interior_points[:, 0]
-        a, b = np.searchsorted(xs, lo[0], side="left"), np.searchsorted(xs, hi[0], side="right")
-        cand = interior_points[a:b]
+        lo, hi = region_points[:, 0].min(), region_points[:, 0].max()
+        cand = interior_points[np.searchsorted(xs, lo, side="left"):np.searchsorted(xs, hi, side="right")]
     else:
         cand = interior_points
-    box = np.all((cand >= lo) & (cand <= hi), axis=1)
-    if not box.any():
-        return 0.0
-    inside = inside_hull(cand[box], hull.equations, tol=1e-12)
+    inside = inside_hull(cand, hull.equations, tol=1e-12)
     return float(np.count_nonzero(inside)) / interior_points.shape[0]
 
 
