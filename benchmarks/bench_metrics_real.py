@@ -6,7 +6,7 @@ the object is a contact set (with its contact-energy samples). Generating them i
 they are cached in ``--cache`` so that later runs and the baseline use the very same sets.
 Timed: ``compute_metrics_batch`` over the sets, repeated ``--copies`` times in one call (a table
 of a few thousand grasps: a process pool's start is paid once per call, as in real use), best of
-``--repeats``, in three set-ups: 1 process; 1 process with 2 hull threads (``threads=2``: scipy's
+``--repeats``, in three set-ups: 1 process; 1 process with 2 threads (``threads=2``: scipy's
 qhull releases the GIL); 2 processes (``workers=2``). The 1-process run also splits the time
 between the wrench hulls (``wrench_space_batch``) and the rest. With ``--baseline-src DIR`` (the
 ``src`` of another checkout) the 1-process and 2-process runs are repeated in subprocesses with
@@ -157,7 +157,7 @@ def main() -> None:
     n = runs["now"][0]["grasps"]
     cmd = f"`.venv/bin/python benchmarks/bench_metrics_real.py --per-object {args.per_object} --copies {args.copies}"
     cmd += f" --baseline-src {args.baseline_src}`" if args.baseline_src else "`"
-    names = {"single": "1 process", "threads2": "1 process, 2 hull threads", "workers2": "2 processes"}
+    names = {"single": "1 process", "threads2": "1 process, 2 threads (threads=2)", "workers2": "2 processes"}
     date, machine = dt.date.today().isoformat(), _machine()
     for setup in setups:
         now = best("now", setup)
