@@ -64,7 +64,7 @@ def grasp_set(obj, ag, n, rng):
 def throughput(n):
     hand = barrett_hand()
     hull_t = [0.0]
-    orig = C.wrench_space_checked
+    orig = C.wrench_space_batch
 
     def timed(*a, **k):
         t = time.perf_counter()
@@ -73,19 +73,19 @@ def throughput(n):
         finally:
             hull_t[0] += time.perf_counter() - t
 
-    C.wrench_space_checked = timed
+    C.wrench_space_batch = timed
     import grasplab.metrics.wrench as W
 
-    closed_form = W.three_cone_quality
+    closed_form = W.three_cone_quality_batch
     tries = [0, 0]  # three-contact hulls tried by the closed form, and solved by it
 
-    def counted(*a, **k):
-        res = closed_form(*a, **k)
-        tries[0] += 1
-        tries[1] += res is not None
+    def counted(cones, tolerance):
+        res = closed_form(cones, tolerance)
+        tries[0] += cones.shape[0]
+        tries[1] += int(res[2].sum())
         return res
 
-    W.three_cone_quality = counted
+    W.three_cone_quality_batch = counted
     tot = close_t = hull_all = 0.0
     count = complete = 0
     print(f"throughput: {n} grasps per object, 1 process, {load()}")
@@ -117,8 +117,8 @@ def throughput(n):
         hull_all += hull_t[0]
         count += n
         complete += ok
-    C.wrench_space_checked = orig
-    W.three_cone_quality = closed_form
+    C.wrench_space_batch = orig
+    W.three_cone_quality_batch = closed_form
     print(f"three-contact wrench hulls: {tries[0]}, by the closed form {tries[1]} (others: qhull)")
     print(f"ALL: {count / tot:.0f} grasps/s ({count} grasps, {complete} with all twelve metrics); per grasp "
           f"{tot / count * 1e3:.2f} ms = closing {close_t / count * 1e3:.2f} ms ({close_t / tot:.0%}) + wrench hulls "
@@ -273,6 +273,8 @@ if __name__ == "__main__":
         import grasplab.metrics.wrench as W
 
         W.three_cone_quality = lambda *args, **kw: None
+        W.three_cone_quality_batch = lambda cones, tol: (np.full(len(cones), np.nan), np.full(len(cones), np.nan),
+                                                         np.zeros(len(cones), dtype=bool))
     if not a.no_throughput:
         throughput(a.grasps)
     if a.compare:
