@@ -255,10 +255,11 @@ def test_batch_closed_form_three_contacts_matches_single_calls(monkeypatch):
         P[g, :k], N[g, :k] = p, n
         singles.append(wrench_space(p, n, mus[g], 8, 0.1))
     per_grasp = []
-    real = wrench_module._cones_quality
-    monkeypatch.setattr(wrench_module, "_cones_quality", lambda w, k: per_grasp.append(w.shape[0]) or real(w, k))
+    real = wrench_module._hull_quality
+    monkeypatch.setattr(wrench_module, "_hull_quality", lambda w: per_grasp.append(w.shape[0]) or real(w))
     batch = wrench_space_batch(P, N, mus, 8, 0.1, counts=counts)
-    assert per_grasp.count(3) <= 1  # the frictional three-contact grasps were solved in the batch
+    assert per_grasp.count(3 * 8) <= 1  # qhull for at most one of the six frictional three-contact grasps
+    assert per_grasp.count(4 * 8) == 1  # and for the four-contact grasp
     assert sum(s.force_closure for s in singles) >= 2  # epsilon is really compared, not only zeros
     for g, s in enumerate(singles):
         assert batch.epsilon[g] == pytest.approx(s.epsilon, rel=1e-12, abs=1e-15)

@@ -470,10 +470,10 @@ def wrench_space_batch(
     reasons = [""] * b
     done = _three_cone_batch(w, keep, starts, eps, vol)
 
-    def general(grasps: np.ndarray) -> None:
+    def general(grasps: np.ndarray) -> None:  # the closed form has had its try at all of them
         for g in grasps:
             lo, hi = starts[g], starts[g + 1]
-            eps[g], vol[g], reasons[g] = _cones_quality(w[lo:hi], keep[lo:hi])
+            eps[g], vol[g], reasons[g] = _hull_quality(w[lo:hi][keep[lo:hi]])
 
     rest = np.flatnonzero(~done)
     if threads > 1 and rest.size > 1:
@@ -489,7 +489,7 @@ def _three_cone_batch(w: np.ndarray, keep: np.ndarray, starts: np.ndarray, eps: 
     all at once (see :func:`_cones_quality`); fills ``eps`` and ``vol`` of those it solves.
 
     Returns:
-        (b,) bool: the grasps solved here; the rest need :func:`_cones_quality`.
+        (b,) bool: the grasps solved here; the rest need :func:`_hull_quality`.
     """
     b = starts.shape[0] - 1
     done = np.zeros(b, dtype=bool)
