@@ -478,10 +478,16 @@ def compute_metrics_batch(
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise MetricsError(f"threads: expected an integer >= 1, got {threads!r}")
     pairs = [(c, None if energy is None else energy[i]) for i, c in enumerate(contacts)]
-    parallel = max(int(workers), int(threads))
-    if parallel > 1:  # several chunks per worker or thread, so that they finish together
-        chunk_size = min(int(chunk_size), max(8, -(-g // (4 * parallel))))
-    chunks = [pairs[i : i + chunk_size] for i in range(0, g, chunk_size)]
+    order = np.arange(g)
+    if max(int(workers), int(threads)) > 1:
+        # Chunks that cost alike, so that the workers finish together: a grasp's hull grows
+        # steeply with its contacts, so the grasps are dealt out by contact count, and every
+        # worker gets several chunks.
+        chunk_size = min(int(chunk_size), max(8, -(-g // (4 * max(int(workers), int(threads))))))
+        n_chunks = -(-g // chunk_size)
+        cost = np.array([c.n_contacts if isinstance(c, GraspContacts) else 0 for c in contacts])
+        order = np.concatenate([np.argsort(-cost, kind="stable")[k::n_chunks] for k in range(n_chunks)])
+    chunks = [[pairs[i] for i in order[k : k + chunk_size]] for k in range(0, g, chunk_size)]
     if workers > 1 and len(chunks) > 1:
         # joblib's loky processes: started once per session and reused by later calls (a pool
         # per call would cost more than a call's work on a table of a few hundred grasps)
@@ -493,9 +499,15 @@ def compute_metrics_batch(
             parts = list(ex.map(lambda chunk: _chunk_metrics(chunk, obj, config), chunks))
     else:
         parts = [_chunk_metrics(chunk, obj, config) for chunk in chunks]
-    values = np.concatenate([p[0] for p in parts]) if parts else np.full((0, len(METRIC_NAMES)), NAN)
-    closure = np.concatenate([p[2] for p in parts]) if parts else np.zeros(0, dtype=bool)
-    reasons = tuple(r for p in parts for r in p[1])
+    values = np.full((g, len(METRIC_NAMES)), NAN)
+    closure = np.zeros(g, dtype=bool)
+    reasons = [""] * g
+    if parts:  # back into input order
+        values[order] = np.concatenate([p[0] for p in parts])
+        closure[order] = np.concatenate([p[2] for p in parts])
+        for i, r in zip(order, (r for p in parts for r in p[1])):
+            reasons[i] = r
+    reasons = tuple(reasons)
     failed = int(np.isnan(values).all(axis=1).sum())
     fallback = np.full(g, obj.volume_fallback)  # every row, NaN rows included, as compute_metrics flags it
     return MetricsTable(frozen(values), reasons, frozen(fallback), frozen(closure), failed)
