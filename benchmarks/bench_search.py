@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from grasplab.data import make_synthetic_experience
-from grasplab.experiments.grasp_metrics import _metrics_of
+from grasplab.experiments.grasp_metrics import metrics_of_closed_many
 from grasplab.experiments.improvement import GraspScorer
 from grasplab.experiments.sampling import sample_grasps
 from grasplab.geometry import builtin_object
@@ -95,12 +95,11 @@ def main() -> None:
             closed = scorer.grasper.close_many(keep, samples=True)
             t_close = time.perf_counter() - t
             t = time.perf_counter()
-            vals = [_metrics_of(r, hand, scorer._geometry, scorer._surface, scorer.config, scorer.merge_radius)
-                    for r in closed]
+            X, why = metrics_of_closed_many(closed, hand, scorer._geometry, scorer._surface, scorer.config,
+                                            scorer.merge_radius)
             t_metrics = time.perf_counter() - t
-            X = np.array([m.values for m in vals]).reshape(-1, len(METRIC_NAMES))
             t = time.perf_counter()
-            model_evaluation(model, X, [m.reason for m in vals])
+            model_evaluation(model, X, why)
             t_pred = time.perf_counter() - t
             totals.append(total)
             cpus.append(cpu)
