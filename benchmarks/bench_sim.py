@@ -1,6 +1,6 @@
 """Goins trials/s on the nine built-in objects, and the runner's overhead over raw MuJoCo.
 
-Run: .venv/bin/python benchmarks/bench_sim.py [--trials N] [--workers W] [--part throughput|overhead|all]
+Run: .venv/bin/python benchmarks/bench_sim.py [--trials N] [--workers W] [--part throughput|study|overhead|all]
      [--baseline-src DIR]
 
 throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet shards)
@@ -15,6 +15,11 @@ throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet 
     ``git archive <commit> src | tar -x -C /tmp/old``) every object is run twice, once with this
     checkout and once with DIR first on ``PYTHONPATH``, each in a fresh subprocess, in
     alternating order, and the ratios new/old of the rates and of CPU per trial are printed.
+study: the seed study's workload, the issue's "5,220 shake tests": Fig. 2's 522 grasps from the
+    sampler of ``grasplab reproduce goins`` (seed 0; all nine objects, each grasp's open hand
+    clear of the object) x 10 trials through ``simulate()``, and then the 13 fixed grasps again
+    in the same process, with the success share and the steps of held and of failed trials
+    (held trials cost most: they run the whole shake).
 overhead: the same trials (a) through ``run_trial`` and (b) replayed from a recording of the
     same trial with bare ``mj_step`` calls (``grasplab.sim.replay``: same model, same start
     state, same controls, ratchet limits and table flag per chunk, same number of steps; the
@@ -166,6 +171,57 @@ def throughput(trials, workers, baseline=None):
               f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now, {load()}")
 
 
+def study_grasps(cache: Path):
+    """The seed study's workload: Fig. 2's 522 grasps drawn by grasplab's sampler exactly as the
+    sample stage of ``grasplab reproduce goins`` draws them (seed 0), cached as a grasp table."""
+    from grasplab.experiments.reproduce import _counts, _frame_to_grasps, _sample_all
+    from grasplab.hands import read_grasps, write_grasps
+
+    if not cache.exists():
+        rows = _sample_all(tuple(BUILTIN_OBJECTS), _counts(tuple(BUILTIN_OBJECTS), None, False), 0, 2, None)
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        write_grasps(_frame_to_grasps(__import__("pandas").DataFrame(rows)), cache)
+    return read_grasps(cache)
+
+
+def study(trials, workers, cache):
+    """``simulate()`` on the seed study's 5,220 trials (522 sampled grasps x 10), object by object,
+    then on the 13 fixed grasps x 9 objects of the throughput part, in this one process: trials/s,
+    CPU per executed trial, and steps per held and per failed trial (a held trial runs to the end
+    of the settle phase; a dropped one stops at the drop), from which the rate at another success
+    share is projected (time in proportion to physics steps)."""
+    from grasplab.sim import read_results
+
+    grasps = study_grasps(cache)
+    print(f"study: {len(grasps)} grasps x {trials} trials, {workers} workers, {load()}; "
+          f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now")
+    hand = barrett_hand()
+    for label, sets in (("seed-study sample", {n: [g for g in grasps if g.object == n] for n in BUILTIN_OBJECTS}),
+                        ("13 fixed grasps", {n: grasp_set(builtin_object(n)) for n in BUILTIN_OBJECTS})):
+        secs = cpu = 0.0
+        rows = []
+        for name, gs in sets.items():
+            obj = builtin_object(name)
+            out = tempfile.mkdtemp()
+            c0 = _cpu()
+            s = simulate(gs, hand, obj, out, trials=trials, workers=workers)
+            cpu += _cpu() - c0
+            secs += s.seconds
+            rows.append(read_results(out)[["outcome", "steps"]])
+            shutil.rmtree(out)
+        df = __import__("pandas").concat(rows)
+        ran = df[df.outcome != "infeasible"]
+        held, failed = ran[ran.outcome == "success"], ran[ran.outcome != "success"]
+        share = len(held) / len(ran)
+        mix = {s_: s_ * held.steps.mean() + (1 - s_) * failed.steps.mean() for s_ in (share, 0.72)}
+        rate = len(ran) / secs
+        print(f"{label}: {len(df)} trials in {secs:.1f} s wall ({len(df) / secs:.1f} trials/s), {len(ran)} executed: "
+              f"**{rate:.1f} executed trials/s**, {cpu / len(ran) * 1e3:.1f} CPU-ms per executed trial; successes "
+              f"{share:.0%}, steps per held trial {held.steps.mean():.0f}, per failed trial {failed.steps.mean():.0f}; at the "
+              f"paper's 72 % successes the same physics would give about {rate * mix[share] / mix[0.72]:.1f} executed trials/s; "
+              f"{load()}", flush=True)
+
+
 def overhead_sums(rounds, round0=0, repeats=5):
     """Runner and replay times (CPU and wall sums, wall per-trial minima) over the trials of
     ``rounds`` rounds starting at ``round0``."""
@@ -247,7 +303,9 @@ def main():
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--part", choices=("throughput", "overhead", "all", "object", "overhead-round"), default="all")
+    ap.add_argument("--part", choices=("throughput", "overhead", "all", "object", "overhead-round", "study"), default="all")
+    ap.add_argument("--cache", type=Path, default=Path("/tmp/grasplab-bench/seed_study_grasps.csv"),
+                    help="(--part study) where the sampled grasp table is kept between runs")
     ap.add_argument("--baseline-src", type=Path, default=None,
                     help="src folder of another checkout to run side by side")
     ap.add_argument("--object", default=None, help="(--part object) one object, JSON result on stdout")
@@ -262,6 +320,8 @@ def main():
         return
     if a.part in ("throughput", "all"):
         throughput(a.trials, a.workers, a.baseline_src)
+    if a.part in ("study", "all"):
+        study(a.trials, a.workers, a.cache)
     if a.part in ("overhead", "all"):
         overhead(a.rounds, a.baseline_src)
 
