@@ -46,17 +46,8 @@ def grasp_energy(
     Returns:
         Energy >= 0 (the mean per sample); smaller is better.
     """
-    gap = closest - points
-    d = np.linalg.norm(gap, axis=1)
-    touching = d <= 1e-9
-    u = gap / np.where(touching, 1.0, d)[:, None]
-    align = 1.0 - np.sum(normals * u, axis=1)
-    if touching.any():
-        if object_normals is not None:
-            align = np.where(touching, 1.0 + np.sum(normals * object_normals, axis=1), align)
-        else:
-            align = np.where(touching, 0.0, align)
-    return float(np.mean(d / length_unit + alignment_weight * align))
+    on = None if object_normals is None else object_normals[None]
+    return float(grasp_energy_many(points[None], normals[None], closest[None], on, length_unit, alignment_weight)[0])
 
 
 def grasp_energy_many(
@@ -75,8 +66,8 @@ def grasp_energy_many(
         length_unit, alignment_weight: as :func:`grasp_energy`.
 
     Returns:
-        (b,) energies, each equal to :func:`grasp_energy` of its row (the mean over a row of k
-        contiguous values adds in the same order as over k values alone).
+        (b,) energies (the mean over a row of k contiguous values adds in the same order as over
+        k values alone, so a row's energy does not depend on the others).
     """
     gap = closest - points
     d = np.linalg.norm(gap, axis=-1)
