@@ -1,7 +1,7 @@
 """grasplab.metrics: the twelve grasp-quality metrics of goins-2016 Table 1, pure functions over arrays.
 
-Imports only numpy and scipy; knows nothing of hands or simulators. Definitions, units, ranges
-and sources: docs/metrics.md.
+Imports only numpy and scipy (and joblib, for worker processes); knows nothing of hands or
+simulators. Definitions, units, ranges and sources: docs/metrics.md.
 
 Front door:
 
