@@ -9,7 +9,8 @@ used). For each pattern, in one process and alternating run by run (the machine 
 * all twelve metrics via compute_metrics_batch, now ("after") and with the closed-form
   three-contact hull switched off ("before": every hull through qhull, as before the change),
   with the time split between the wrench hull and the rest;
-* the wrench hull alone on the same wrench sets: grasplab's dispatcher; qhull with the tiny
+* the wrench hull alone on the same wrench sets: grasplab's dispatcher one grasp at a time and
+  ``wrench_space_batch`` on chunks of 64 (what compute_metrics_batch does); qhull with the tiny
   fixed joggle and ``Qt`` (the previous code); qhull with scipy's default options for 6-D
   (``Qx``, exact pre-merges, no joggle; epsilon from the facet offsets: GraspIt!'s computation);
   and a Dex-Net-style epsilon (the same hull, then the minimum-norm point of every facet by a
@@ -207,15 +208,26 @@ def main() -> None:
         def run_new():
             res["new"] = [real_quality(w, k)[:2] for w, k, _, _ in sets]
 
+        counts = np.array([g.n_contacts for g in contacts])
+        padded = np.zeros((2, n, counts.max(), 3))
+        for i, g in enumerate(contacts):
+            padded[0, i, : g.n_contacts], padded[1, i, : g.n_contacts] = g.points, g.normals
+
+        def run_batch():  # what compute_metrics_batch calls: one call per chunk of grasps
+            ws = [wrench_module.wrench_space_batch(padded[0, i : i + 64], padded[1, i : i + 64], cfg.friction, cfg.edges,
+                                                   obj.max_radius, center=obj.center_of_mass, counts=counts[i : i + 64])
+                  for i in range(0, n, 64)]
+            res["batch"] = [(e, v) for b in ws for e, v in zip(b.epsilon, b.volume)]
+
         def run_old():
             res["old"] = [wrench_module._hull_quality(f)[:2] for _, _, f, _ in sets]
 
         def run_qx():
             res["qx"] = [_qhull_default(f, tol)[:2] for _, _, f, tol in sets]
 
-        times = {"new": np.inf, "old": np.inf, "qx": np.inf}
+        times = {"new": np.inf, "batch": np.inf, "old": np.inf, "qx": np.inf}
         for _ in range(args.repeats):
-            for key, fn in (("new", run_new), ("old", run_old), ("qx", run_qx)):
+            for key, fn in (("new", run_new), ("batch", run_batch), ("old", run_old), ("qx", run_qx)):
                 times[key] = min(times[key], _time(fn, 1))
         closed = sum(real_closed(w, tol) is not None for w, k, _, tol in sets if w.shape[0] == 3 and k.all())
         ref = np.array(res["qx"])
@@ -234,11 +246,12 @@ def main() -> None:
         per = {k: v / n * 1e3 for k, v in times.items()}
         rows.append((
             f"wrench hull alone (epsilon + volume), {label} x {args.edges} cone edges, 1 process",
-            f"grasplab {per['new']:.3f} ms/grasp ({closed}/{n} by the closed form); previous joggled qhull Qt "
+            f"grasplab one grasp at a time {per['new']:.3f} ms/grasp ({closed}/{n} by the closed form), batches of 64 "
+            f"(wrench_space_batch, as compute_metrics_batch) {per['batch']:.3f} ms; previous joggled qhull Qt "
             f"{per['old']:.3f} ms (x{per['old'] / per['new']:.2f}); scipy-default qhull Qx, GraspIt!-style "
             f"{per['qx']:.3f} ms (x{per['qx'] / per['new']:.2f}); Dex-Net-style per-facet QP {t_dex * 1e3:.0f} ms "
             f"(x{t_dex * 1e3 / per['new']:.0f}, {k_dex} grasps, its epsilon within {dex_rel:.0e}). Agreement with "
-            f"unjoggled Qx: grasplab {agree('new')}; previous {agree('old')}; {_load()}",
+            f"unjoggled Qx: grasplab {agree('new')}; batches {agree('batch')}; previous {agree('old')}; {_load()}",
         ))
     for figure, value in rows:
         print(f"| {figure} | {value} | `{cmd}` | {machine} | {date} |")
