@@ -30,6 +30,8 @@ from grasplab.geometry.transforms import quat_from_axis_angle, quat_mul, quat_ro
 from grasplab.hands import Grasp, barrett_hand
 from grasplab.sim.autograsp import AutoGrasper
 
+from bench_metrics import clocked  # noqa: E402 - a sibling script (benchmarks/ is on sys.path)
+
 
 def load():
     return "load %.1f/%.1f/%.1f" % os.getloadavg()
@@ -66,14 +68,7 @@ def throughput(n):
     hull_t = [0.0]
     orig = C.wrench_space_batch
 
-    def timed(*a, **k):
-        t = time.perf_counter()
-        try:
-            return orig(*a, **k)
-        finally:
-            hull_t[0] += time.perf_counter() - t
-
-    C.wrench_space_batch = timed
+    C.wrench_space_batch = clocked(orig, hull_t)
     import grasplab.metrics.wrench as W
 
     closed_form = W.three_cone_quality_batch
@@ -94,16 +89,7 @@ def throughput(n):
         ag = AutoGrasper(hand, obj)
         gs = grasp_set(obj, ag, n, np.random.default_rng(0))
         close_t_obj = [0.0]
-        orig_close = ag.close_many
-
-        def timed_close(*a, _o=orig_close, **kw):
-            t = time.perf_counter()
-            try:
-                return _o(*a, **kw)
-            finally:
-                close_t_obj[0] += time.perf_counter() - t
-
-        ag.close_many = timed_close
+        ag.close_many = clocked(ag.close_many, close_t_obj)
         hull_t[0] = 0.0
         t0 = time.perf_counter()
         df = compute_grasp_metrics(gs, hand, obj, grasper=ag)

@@ -103,6 +103,19 @@ def _dexnet_epsilon(w: np.ndarray, hull: ConvexHull) -> float:
     return best if inside else 0.0
 
 
+def clocked(fn, clock: list[float]):
+    """``fn`` that adds the seconds of every call to ``clock[0]`` (to split a run's time by part)."""
+
+    def wrapper(*a, **k):
+        t = time.perf_counter()
+        try:
+            return fn(*a, **k)
+        finally:
+            clock[0] += time.perf_counter() - t
+
+    return wrapper
+
+
 def _time(fn, repeats: int) -> float:
     best = np.inf
     for _ in range(repeats):
@@ -131,11 +144,7 @@ def main() -> None:
     real_batch, real_closed_batch = compute_module.wrench_space_batch, wrench_module.three_cone_quality_batch
     clock = [0.0]
 
-    def timed_batch(*a, **k):
-        t = time.perf_counter()
-        out = real_batch(*a, **k)
-        clock[0] += time.perf_counter() - t
-        return out
+    timed_batch = clocked(real_batch, clock)
 
     def no_closed_form(cones, tolerance):
         nan = np.full(cones.shape[0], np.nan)

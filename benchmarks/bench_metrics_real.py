@@ -35,7 +35,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from bench_metrics import _load, _machine  # noqa: E402
+from bench_metrics import _load, _machine, clocked  # noqa: E402
 
 
 def contact_sets(per_object: int, cache: Path) -> dict:
@@ -92,13 +92,7 @@ def time_setups(cache: Path, copies: int, repeats: int, setups: list[str]) -> di
                     continue
                 hull[0] = 0.0
                 if setup == "single" and real_ws is not None:
-                    def timed(*a, **k):
-                        t = time.perf_counter()
-                        try:
-                            return real_ws(*a, **k)
-                        finally:
-                            hull[0] += time.perf_counter() - t
-                    C.wrench_space_batch = timed
+                    C.wrench_space_batch = clocked(real_ws, hull)
                 try:
                     t0 = time.perf_counter()
                     compute_metrics_batch(cs * copies, geo, es * copies, **kw)
