@@ -6,7 +6,7 @@ describes the file schema.
 """
 
 from grasplab.data.inputs import model_inputs
-from grasplab.data.io import read_frame, write_frame
+from grasplab.util.tables import read_frame, write_frame
 from grasplab.data.schema import ExperienceSpec, build_table, experience_from_frame, load_experience, make_spec
 from grasplab.data.synthetic import PAPER_COUNTS, make_synthetic_experience
 from grasplab.data.table import ExperienceTable, require_class_counts, require_rows

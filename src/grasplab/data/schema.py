@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from grasplab.data import columns as col
-from grasplab.data.io import read_frame
+from grasplab.util.tables import read_frame
 from grasplab.data.table import (DEFAULT_THRESHOLD, GROUP_COLUMN, ID_COLUMN, RATE_COLUMN,
                                  SUCCESSES_COLUMN, TRIALS_COLUMN, ExperienceTable)
 from grasplab.errors import DataError
