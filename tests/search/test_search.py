@@ -8,6 +8,7 @@ from grasplab.hands import Grasp
 from grasplab.learn.model_io import FittedModel
 from grasplab.learn.pipeline import PipelineSpec, make_pipeline
 from grasplab.search import (
+    CMAES,
     METHODS,
     Evaluation,
     Objective,
@@ -176,3 +177,36 @@ def test_bad_input_raises_search_errors():
         improve_grasp(SEED, lambda gs: [0.5] * len(gs), "alg1")
     with pytest.raises(SearchError, match="prob must lie"):
         Evaluation(prob=[1.5], mean=[0.0], var=[1.0], valid=[True])
+
+
+def test_cmaes_quality_is_pinned():
+    """What CMA-ES reaches within a budget, averaged over seeds: bounds that the tutorial's
+    algorithm met before it came from the ``cmaes`` package and meets since (the path itself is
+    free to change)."""
+    # a smooth 7-d objective through the bare ask/tell interface: 30 generations of 20
+    target = np.linspace(-2.0, 2.0, 7)
+    bests = []
+    for seed in range(5):
+        strategy, rng, best = CMAES(7), np.random.default_rng(seed), -np.inf
+        for _ in range(30):
+            z = strategy.ask(rng)
+            values = -((z - target) ** 2).sum(axis=1)
+            strategy.tell(z, values)
+            best = max(best, float(values.max()))
+        bests.append(best)
+    assert min(bests) > -0.03, bests  # from |target| = 3.7 offset units away; 1e-2 order reached
+    # the fake evaluator: a narrow optimum 27 mm from the seed (s = 4 mm), 400 evaluations
+    scores = [improve_grasp(SEED, Analytic(s=0.004), "cmaes",
+                            settings=SearchSettings(target=0.999, budget=400, patience=1000), rng=r).score
+              for r in range(10)]
+    assert np.mean(scores) >= 0.9 and min(scores) >= 0.7, scores
+    # the wide optimum: the 0.95 target within 350 evaluations, 260 on average
+    spent = [improve_grasp(SEED, Analytic(), "cmaes", settings=SearchSettings(target=0.95, budget=3000, patience=800),
+                           rng=r) for r in range(10)]
+    assert all(res.stop_reason == "target" for res in spent)
+    assert max(res.evaluations for res in spent) <= 350 and np.mean([res.evaluations for res in spent]) <= 260
+    # an optimum behind a wall of infeasible grasps: the best feasible score near the wall
+    walled = [improve_grasp(SEED, Analytic(wall=0.008), "cmaes",
+                            settings=SearchSettings(target=0.99, budget=600, patience=1000), rng=r).score
+              for r in range(5)]
+    assert min(walled) >= 0.7, walled
