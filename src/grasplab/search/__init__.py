@@ -5,7 +5,7 @@ of position [m], orientation [rad] and spread [rad]), scores each round's candid
 call of an evaluator (a list of grasps in, an :class:`Evaluation` out), discards invalid
 candidates, and stops at the target, after ``patience`` rounds without gain, or at the budget
 of candidate evaluations (:class:`SearchSettings`). The glue that scores real grasps
-(feasibility, autograsp, metrics, fitted pipeline) is ``grasplab.experiments.improvement``.
+(feasibility, autograsp, metrics, fitted pipeline) is ``grasplab.grasps.scorer``.
 docs/search.md describes the methods and their settings.
 """
 

@@ -2,7 +2,7 @@
 
 A search never closes a hand or runs a model itself: it calls an *evaluator*, a callable that
 takes a list of candidate grasps and returns one :class:`Evaluation` for the whole batch (one
-model call per round). ``grasplab.experiments.improvement.GraspScorer`` is the real one
+model call per round). ``grasplab.grasps.scorer.GraspScorer`` is the real one
 (feasibility check, autograsp, the twelve metrics, the fitted pipeline).
 """
 

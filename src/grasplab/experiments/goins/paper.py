@@ -118,7 +118,7 @@ FIG7 = MappingProxyType({"crossover_grasps": 300, "reference_metric": "grasp_ene
 
 #: Table 5, "GP grasp improvement performance using 32 different grasps" (§4.4): average GP score
 #: and average success rate before and after the search; §5.3: one in three grasps improved.
-#: Keys as in ``grasplab.experiments.improvement``'s per-method entries; ``improved_fraction``
+#: Keys as in ``grasplab.experiments.goins.improvement``'s per-method entries; ``improved_fraction``
 #: is §5.3's "only one in three grasps were improved".
 TABLE5 = MappingProxyType({"n": 32, "score_before": 0.39, "score_after": 0.68,
                            "success_before": 0.61, "success_after": 0.83, "improved_fraction": 1 / 3})

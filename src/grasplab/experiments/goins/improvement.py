@@ -1,21 +1,9 @@
-"""GP-guided grasp improvement on real grasps: the scorer, the Table 5 study, ``grasplab improve``.
+"""The goins-2016 Table 5 analog: GP-guided improvement of low-scoring grasps, shake-tested.
 
-:class:`GraspScorer` is the evaluator the searches of :mod:`grasplab.search` call: for a list of
-candidate grasps of one object it
-
-1. discards every candidate whose open preshape is not clear of the object and the table by
-   the sampler's ``min_clearance_m`` (0.5 mm, :data:`~grasplab.experiments.sampling.SAMPLER_SETTINGS`;
-   the same :meth:`AutoGrasper.clearance` test :func:`sample_grasps` applies, so improved
-   grasps obey the rule the seed grasps were drawn under);
-2. closes the rest kinematically in one ``close_many`` call and computes the twelve metrics of
-   each exactly as :func:`~grasplab.experiments.grasp_metrics.compute_grasp_metrics` does (its
-   closed-grasp step ``metrics_of_closed_many``), with the AutoGrasper, the object geometry and the surface
-   sample built once per object and reused for every round;
-3. discards candidates without usable metrics (no contact, ...) and scores the others with
-   the fitted pipeline in one call (:func:`grasplab.search.model_evaluation`).
-
-:func:`improvement_study` is the Table 5 analog (docs/search.md, "The Table 5 protocol");
-:func:`run_improve` is the ``grasplab improve`` command.
+:func:`improvement_study` scores candidate seed grasps with
+:class:`~grasplab.grasps.scorer.GraspScorer`, picks low-scoring ones (:func:`select_seeds`),
+improves each with every search method under one budget and shake-tests the seeds and the
+improved grasps (docs/search.md, "The Table 5 protocol").
 """
 
 from __future__ import annotations
@@ -31,182 +19,19 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from grasplab.data import model_inputs
-from grasplab.errors import GraspLabError, ReportError, SearchError, SimError
-from grasplab.experiments.grasp_metrics import ObjectSurface, metrics_of_closed_many, object_geometry
-from grasplab.experiments.sampling import SAMPLER_SETTINGS
+from grasplab.errors import ReportError, SearchError, SimError
 from grasplab.geometry import ObjectModel
+from grasplab.grasps.improve import path_table, plot_search_map
+from grasplab.grasps.scorer import GraspScorer
 from grasplab.hands import Grasp, Hand, write_grasps
 from grasplab.learn.model_io import FittedModel
-from grasplab.learn.pipeline import PipelineSpec, make_pipeline
-from grasplab.metrics import METRIC_NAMES, MetricsConfig
 from grasplab.report import HtmlReport, figures
-from grasplab.search import (
-    METHODS,
-    Evaluation,
-    Objective,
-    Perturbation,
-    SearchResult,
-    SearchSettings,
-    improve_grasp,
-    model_evaluation,
-)
+from grasplab.search import METHODS, Objective, Perturbation, SearchResult, SearchSettings, improve_grasp
 from grasplab.sim import read_results, render_grasp, simulate
-from grasplab.sim.autograsp import AutoGrasper
 
-__all__ = [
-    "GraspScorer", "experience_model", "improvement_study", "path_table", "pc_map", "run_improve", "select_seeds",
-    "success_rates",
-]
+__all__ = ["improvement_study", "select_seeds", "success_rates"]
 
 Progress = Callable[[str, int, int], None]
-_POSE_COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz", "spread")
-
-
-class GraspScorer:
-    """Scores candidate grasps of one object with a fitted model (an ``Evaluator``).
-
-    Args:
-        model: the fitted pipeline; its ``feature_names`` are read from the metrics table
-            (``grasplab.data.model_inputs``: metric columns, and ``object=<name>`` indicators).
-        hand: the hand.
-        obj: the object every candidate holds.
-        min_clearance: [m] smallest preshape clearance of a feasible candidate.
-        grasper: a prebuilt :class:`AutoGrasper` for (hand, obj), else one is built (once).
-        config, merge_radius: metric parameters, as for ``compute_grasp_metrics`` (same defaults).
-
-    Attributes:
-        calls: evaluator calls so far. evaluated: candidates scored so far.
-    """
-
-    def __init__(self, model: FittedModel, hand: Hand, obj: ObjectModel, *,
-                 min_clearance: float = SAMPLER_SETTINGS["min_clearance_m"], grasper: AutoGrasper | None = None,
-                 config: MetricsConfig = MetricsConfig(), merge_radius: float = 0.002):
-        self.model, self.hand, self.obj = model, hand, obj
-        self.min_clearance = float(min_clearance)
-        self.grasper = grasper if grasper is not None else AutoGrasper(hand, obj)
-        self.config, self.merge_radius = config, float(merge_radius)
-        # built once per object, not once per round (the surface sample of a large object
-        # costs ~0.1 s, a fifth of a round)
-        self._geometry, _ = object_geometry(obj)
-        self._surface = ObjectSurface(obj)
-        self.calls = self.evaluated = 0
-
-    def _close(self, grasps: list[Grasp]) -> list:
-        """Autograsp results (or the exception of a grasp that could not be closed)."""
-        try:
-            return self.grasper.close_many(grasps, samples=True)
-        except GraspLabError:
-            out = []
-            for g in grasps:  # isolate the grasp that failed
-                try:
-                    out.append(self.grasper.close_grasp(g, samples=True))
-                except GraspLabError as exc:
-                    out.append(exc)
-            return out
-
-    def __call__(self, grasps: Sequence[Grasp]) -> Evaluation:
-        """Score ``grasps`` (n of them): one clearance pass, one closing pass, one model call."""
-        gl = list(grasps)
-        n = len(gl)
-        self.calls += 1
-        self.evaluated += n
-        if n == 0:
-            return Evaluation(prob=[], mean=[], var=[], valid=np.zeros(0, bool))
-        clear = self.grasper.clearance(gl)
-        why = [""] * n
-        for i in np.flatnonzero(clear < self.min_clearance):
-            why[i] = (f"infeasible: preshape clearance {1000 * clear[i]:.2f} mm < "
-                      f"{1000 * self.min_clearance:g} mm")
-        X = np.full((n, len(self.model.feature_names)), np.nan)
-        todo = [i for i in range(n) if not why[i]]
-        if todo:
-            rows = []
-            values, reasons = metrics_of_closed_many(self._close([gl[i] for i in todo]), self.hand, self._geometry,
-                                                     self._surface, self.config, self.merge_radius)
-            for i, v, reason in zip(todo, values, reasons):
-                if reason or not np.isfinite(v).all():
-                    why[i] = reason or "missing metric values"
-                    continue
-                rows.append((i, {"object": self.obj.name, **dict(zip(METRIC_NAMES, v))}))
-            if rows:
-                frame = pd.DataFrame([r for _, r in rows])
-                X[[i for i, _ in rows]] = model_inputs(frame, self.model.feature_names, f"candidates of {self.obj.name}")
-        return model_evaluation(self.model, X, why)
-
-
-# ----------------------------------------------------------------------------- records and maps
-
-
-def path_table(results: Sequence[SearchResult], labels: Sequence[str] | None = None) -> pd.DataFrame:
-    """One row per round of every search: the path CSV of ``grasplab improve``.
-
-    ``labels`` (one per result) replace the method column (e.g. "cmaes+lcb"); default the
-    result's method.
-
-    Columns: seed_id, method, round, evaluations, n_candidates, n_valid, score, latent_std,
-    objective, round_best, and the best-so-far grasp (x, y, z [m], qw, qx, qy, qz, spread [rad]).
-    """
-    rows = []
-    labels = list(labels) if labels is not None else [r.method for r in results]
-    for r, label in zip(results, labels):
-        for s in r.path:
-            g = s.best
-            row = {"seed_id": r.seed.id, "method": label, "round": s.round, "evaluations": s.evaluations,
-                   "n_candidates": s.n_candidates, "n_valid": s.n_valid, "score": s.score, "latent_std": s.std,
-                   "objective": s.objective, "round_best": s.round_best}
-            for c in _POSE_COLUMNS:
-                row[c] = g.to_row()[c] if g is not None else np.nan
-            rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def pc_map(model: FittedModel, result: SearchResult, n: int = 60) -> dict | None:
-    """The Fig. 4 map of one search: the GP over PC1–PC2, other components at the best grasp's.
-
-    Args:
-        model: the fitted pipeline the search used.
-        result: the search (its path must carry embeddings).
-        n: grid points per axis.
-
-    Returns:
-        A dict of ``plot_pc_surface`` arguments (points (m, 2) and labels y (m,) of the
-        training grasps, grid_x (n,), grid_y (n,), prob (n, n), std (n, n) latent std,
-        path_xy (k, 2)), or None when the model's inner space has fewer than 2 dimensions or
-        the search found nothing valid.
-    """
-    emb = [s.embedding for s in result.path if s.embedding is not None]
-    if not emb or emb[0].shape[0] < 2:
-        return None
-    gp = model.pipeline.named_steps["gp"]
-    xy = np.array(emb)
-    keep = np.r_[True, np.any(np.diff(xy, axis=0) != 0, axis=1)]  # drop rounds where the best stayed
-    xy = xy[keep]
-    train = np.asarray(gp.X_train_)
-    labels = (np.asarray(gp.y_train_) == gp.classes_[1]).astype(float)
-    both = np.vstack([train[:, :2], xy[:, :2]])
-    lo, hi = both.min(0), both.max(0)
-    pad = 0.08 * np.maximum(hi - lo, 1e-9)
-    gx = np.linspace(lo[0] - pad[0], hi[0] + pad[0], n)
-    gy = np.linspace(lo[1] - pad[1], hi[1] + pad[1], n)
-    mx, my = np.meshgrid(gx, gy)
-    grid = np.repeat(xy[-1][None, :], n * n, axis=0)
-    grid[:, 0], grid[:, 1] = mx.ravel(), my.ravel()
-    prob = gp.predict_proba(grid)[:, 1].reshape(n, n)
-    std = np.sqrt(np.maximum(gp.predict_latent(grid)[1], 0.0)).reshape(n, n)
-    return {"points": train[:, :2], "y": labels, "grid_x": gx, "grid_y": gy, "prob": prob, "std": std,
-            "path_xy": xy[:, :2]}
-
-
-def _fig4(model: FittedModel, result: SearchResult, path: Path, target: float) -> Path | None:
-    m = pc_map(model, result)
-    if m is None:
-        return None
-    title = (f"{result.method}: grasp {result.seed.id} from P(good) {result.seed_score:.2f} to {result.score:.2f} "
-             f"in {result.evaluations} evaluations (other components held at the final grasp's)")
-    return figures.plot_pc_surface(m["points"], m["y"], m["grid_x"], m["grid_y"], m["prob"], m["std"], path,
-                                   good_threshold=target if 0 < target < 1 else None, path_xy=m["path_xy"],
-                                   title=title)
 
 
 def _render_pair(scorer: GraspScorer, before: Grasp, after: Grasp, folder: Path) -> tuple | str:
@@ -223,42 +48,6 @@ def _render_pair(scorer: GraspScorer, before: Grasp, after: Grasp, folder: Path)
     except SimError as exc:
         return str(exc)
     return tuple(out)
-
-
-# ----------------------------------------------------------------------------- the Table 5 study
-
-
-def experience_model(experience: pd.DataFrame, spec: PipelineSpec = PipelineSpec(), label_threshold: float = 0.8,
-                     source: str = "") -> FittedModel:
-    """The pipeline a study searches with, fitted on an experience table (one row per grasp).
-
-    Args:
-        experience: columns ``METRIC_NAMES``, ``successes`` and ``trials`` (e.g. the
-            ``experience.csv`` of ``grasplab reproduce goins``); rows with a missing metric are
-            dropped.
-        spec: the pipeline (default: z-score → significant metrics → PCA → Laplace-probit GP).
-        label_threshold: success rate at or above which a grasp is good (paper: 0.8).
-        source: where the table came from (kept in the model).
-
-    Returns:
-        The :class:`FittedModel`; its ``decision_threshold`` is a nominal 0.5 and ``target_fpr``
-        NaN (the searches compare P(good) with their own target, not with a decision threshold).
-
-    Raises:
-        SearchError: a missing column, or not both good and bad rows.
-    """
-    need = [*METRIC_NAMES, "successes", "trials"]
-    missing = [c for c in need if c not in experience.columns]
-    if missing:
-        raise SearchError(f"experience table {source or ''}: missing columns {missing}; needs {need}")
-    df = experience.dropna(subset=list(METRIC_NAMES))
-    df = df[df["trials"] > 0]
-    y = (df["successes"] / df["trials"] >= label_threshold).astype(int).to_numpy()
-    if len(set(y)) < 2:
-        raise SearchError(f"experience table {source or ''}: needs good and bad grasps at success rate "
-                          f"{label_threshold}, has {int(y.sum())} good of {len(y)}")
-    pipe = make_pipeline(spec).fit(df[list(METRIC_NAMES)].to_numpy(dtype=float), y)
-    return FittedModel(pipe, tuple(METRIC_NAMES), 0.5, float("nan"), label_threshold, source, len(y))
 
 
 def _parse_method(key: str, objective: Objective) -> tuple[str, Objective]:
@@ -487,7 +276,7 @@ def improvement_study(
     figs = {}
     for m in methods:  # Fig. 4: the search whose P(good) rose most
         k = int(np.argmax([r.score - r.seed_score if r.best is not None else -np.inf for r in results[m]]))
-        figs[m] = _fig4(model, results[m][k], out / f"fig4-{m}.png", target)
+        figs[m] = plot_search_map(model, results[m][k], out / f"fig4-{m}.png", target)
     notice = ""
     pairs = []
     if render and methods:  # Fig. 8: the two seeds whose P(good) the first method raised most
@@ -547,72 +336,3 @@ def _study_report(doc: dict, figs: dict, pairs: list, path: Path) -> Path:
         rep.add_note(n, kind="warn")
     rep.add_key_values({k: str(v) for k, v in s.items()}, caption="Settings")
     return rep.write(path)
-
-
-# ----------------------------------------------------------------------------- grasplab improve
-
-
-def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: ObjectModel, out_dir: str | Path, *,
-                method: str = "alg1", target: float = 0.8, budget: int = 500, seed: int = 0,
-                objective: Objective = Objective(), perturbation: Perturbation | None = None,
-                max_figures: int = 4, progress: Callable[[int, int], None] | None = None) -> list[SearchResult]:
-    """``grasplab improve``: search from every grasp, write improved.csv, paths.csv, report.html.
-
-    Args:
-        model: the fitted pipeline.
-        grasps: the grasps to improve (all of ``obj``).
-        hand, obj: the hand and the object.
-        out_dir: output folder (created).
-        method: "alg1", "cmaes" or "cem".
-        target: P(good) at which a search stops.
-        budget: candidate evaluations per grasp.
-        seed: seed of the searches (grasp k uses ``default_rng([seed, k])``).
-        objective: P(good) or the LCB.
-        perturbation: step sizes (default ``Perturbation.for_hand(hand)``).
-        max_figures: Fig. 4 maps drawn (the first grasps).
-        progress: ``progress(done, total)`` after each grasp.
-
-    Returns:
-        One :class:`SearchResult` per grasp, in order. improved.csv holds each grasp's best
-        (its own id; the grasp itself where nothing scored higher), paths.csv every round.
-
-    Raises:
-        SearchError: no grasps, an unknown method, or grasps of another object.
-    """
-    gl = list(grasps)
-    if not gl:
-        raise SearchError("grasplab improve: the grasp table is empty")
-    wrong = sorted({g.object for g in gl} - {obj.name})
-    if wrong:
-        raise SearchError(f"grasplab improve: grasps name objects {wrong} but the object is {obj.name!r}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    pert = perturbation if perturbation is not None else Perturbation.for_hand(hand)
-    settings = SearchSettings(target=target, budget=budget, objective=objective)
-    scorer = GraspScorer(model, hand, obj)
-    results = []
-    for k, g in enumerate(gl):
-        results.append(improve_grasp(g, scorer, method, settings=settings, perturbation=pert,
-                                     rng=np.random.default_rng([seed, k])))
-        if progress is not None:
-            progress(k + 1, len(gl))
-    write_grasps([replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results],
-                 out / "improved.csv")
-    path_table(results).to_csv(out / "paths.csv", index=False, float_format="%.10g")
-    _improve_report(model, results, out, target, max_figures)
-    return results
-
-
-def _improve_report(model, results, out: Path, target: float, max_figures: int) -> Path:
-    r0 = results[0]
-    rep = HtmlReport(f"grasplab improve: {len(results)} grasps of {r0.seed.object}",
-                     f"method {r0.method}, target P(good) {target}")
-    rows = [{"grasp": r.seed.id, "P(good) before": r.seed_score, "P(good) after": r.score,
-             "latent std after": r.std, "evaluations": r.evaluations, "rounds": r.rounds, "stopped": r.stop_reason,
-             "discarded": r.n_invalid} for r in results]
-    rep.add_table(rows, caption="Each grasp before and after the search", float_format="{:.3f}")
-    for r in results[:max_figures]:
-        p = _fig4(model, r, out / f"fig4-{r.seed.id}.png", target)
-        if p is not None:
-            rep.add_figure(p, f"Grasp {r.seed.id}: GP P(good) over PC1–PC2 (white veil: uncertainty) and the path.")
-    return rep.write(out / "report.html")

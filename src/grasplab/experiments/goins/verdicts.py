@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments import goins_paper as paper
+from grasplab.experiments.goins import paper
 
 __all__ = ["CLAIMS", "IMPROVEMENT_CLAIMS", "LINEARITY_TOLERANCE", "cumulative_variance_line_correlation",
            "improvement_verdicts", "verdicts"]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments.goins_verdicts import CLAIMS, cumulative_variance_line_correlation, verdicts
+from grasplab.experiments.goins.verdicts import CLAIMS, cumulative_variance_line_correlation, verdicts
 
 
 def decided(summary) -> dict:

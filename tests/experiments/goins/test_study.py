@@ -11,9 +11,9 @@ import pandas as pd
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments.goins_verdicts import IMPROVEMENT_CLAIMS, improvement_verdicts, verdicts
-from grasplab.experiments.reproduce import load_design, reproduce_goins
-from grasplab.experiments.sampling import sample_grasps
+from grasplab.experiments.goins.verdicts import IMPROVEMENT_CLAIMS, improvement_verdicts, verdicts
+from grasplab.experiments.goins.study import load_design, reproduce_goins
+from grasplab.grasps import sample_grasps
 from grasplab.geometry import builtin_object
 from grasplab.hands import barrett_hand
 from grasplab.sim.autograsp import AutoGrasper
@@ -141,7 +141,7 @@ def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
 
 def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monkeypatch):
     from grasplab.errors import SearchError
-    from grasplab.experiments import reproduce as rp
+    from grasplab.experiments.goins import study as rp
 
     def no_seeds(*a, **k):
         raise SearchError("improvement_study: no grasp scores below the target 0.8 (of 30 scored)")
@@ -157,7 +157,7 @@ def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monke
 
 KILLER = textwrap.dedent("""
     import os, signal, sys
-    from grasplab.experiments.reproduce import reproduce_goins
+    from grasplab.experiments.goins.study import reproduce_goins
 
     def progress(stage, done, total):
         if stage == "trials" and 0 < done < total:  # the first object's trials are on disk: die mid-stage

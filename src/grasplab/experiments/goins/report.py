@@ -1,13 +1,13 @@
 """The goins reproduction's report: every number beside the paper's, as CSVs and one HTML page.
 
 :func:`comparison_tables` turns a run's summary and its analysis summary into DataFrames whose
-columns pair the paper's value (``*_paper``, from :mod:`grasplab.experiments.goins_paper`) with
+columns pair the paper's value (``*_paper``, from :mod:`grasplab.experiments.goins.paper`) with
 the simulation's (``*_sim``); :func:`write_goins_report` writes them as ``DIR/paper_*.csv``, the
 verdicts as ``DIR/verdicts.csv``, and ``DIR/report.html``: one self-contained page that embeds
 the analysis figures (``DIR/analysis/*.png``) next to the tables. Nothing is recomputed here.
 
 The Table 5 section (GP-guided improvement) renders when the run summary has an
-``improvement`` section (``grasplab.experiments.improvement.improvement_study``'s
+``improvement`` section (``grasplab.experiments.goins.improvement.improvement_study``'s
 ``{method: entry}``; :func:`improvement_table` lists the keys it reads); without one the report
 says that the section has not been run.
 """
@@ -21,8 +21,8 @@ import numpy as np
 import pandas as pd
 
 from grasplab.data import write_frame
-from grasplab.experiments import goins_paper as paper
-from grasplab.experiments.goins_verdicts import cumulative_variance_line_correlation
+from grasplab.experiments.goins import paper
+from grasplab.experiments.goins.verdicts import cumulative_variance_line_correlation
 from grasplab.report import figures
 from grasplab.report.html import HtmlReport
 from grasplab.report.style import PALETTE
@@ -30,7 +30,7 @@ from grasplab.report.tables import with_se
 
 __all__ = ["PAPER_OBJECT", "comparison_tables", "improvement_table", "write_goins_report"]
 
-#: Built-in object name → its name in the paper's Fig. 2 (``goins_paper.SAMPLE``) where they differ.
+#: Built-in object name → its name in the paper's Fig. 2 (``paper.SAMPLE``) where they differ.
 PAPER_OBJECT = {"remote_control": "remote"}
 
 NAN = float("nan")
@@ -368,7 +368,7 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
                               f"(paper {paper.SAMPLE['percent_good']:.0f} %); {n_hold} findings hold, {n_not} do not")
     rep.add_paragraph(f"Every number of the study ({paper.CITATION}) that this run can be held against, the "
                       "paper's beside the simulation's. Paper values are transcribed in "
-                      "grasplab/experiments/goins_paper.py; the CSV files beside this page hold the same tables.")
+                      "grasplab/experiments/goins/paper.py; the CSV files beside this page hold the same tables.")
     if st.get("quick"):
         rep.add_note(f"--quick run: {st.get('quick_reduced', 'reduced sizes')}. Numbers are noisier than a full run's, "
                      "and findings about sizes the run does not reach stay undecided.", kind="warning")
@@ -448,7 +448,7 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
                       float_format="{:.3f}")
 
     rep.add_heading("GP-guided improvement (paper Table 5)")
-    # Filled by the improvement stage (grasplab.experiments.improvement, issue 6) through the run
+    # Filled by the improvement stage (grasplab.experiments.goins.improvement) through the run
     # summary's "improvement" dict; see improvement_table for the keys.
     if "paper_table5" in tables:
         rep.add_table(tables["paper_table5"], caption="GP-guided grasp improvement: paper (Table 5) beside simulation.",
@@ -464,7 +464,7 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
         rep.add_note(f"Not run: {summary['improvement_error']}", kind="warning")
     else:
         rep.add_note("Not run: this run's summary has no improvement section (the GP-guided search of §3.6 is "
-                     "grasplab.experiments.improvement).")
+                     "grasplab.experiments.goins.improvement).")
 
     rep.add_heading("Beyond the paper")
     if "leave_one_object_out" in tables:

@@ -8,7 +8,7 @@ from grasplab.geometry import builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle
 from grasplab.hands import Grasp, barrett_hand, write_grasps
 from grasplab.metrics import METRIC_NAMES, PerturbationModel, metric_info, robust_column_names
-from grasplab.experiments.grasp_metrics import compute_grasp_metrics, metrics_summary, run_metrics
+from grasplab.grasps import compute_grasp_metrics, metrics_summary, run_metrics
 
 SIDE = quat_from_axis_angle([0, 1, 0], np.pi / 2)
 

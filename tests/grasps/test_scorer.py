@@ -1,6 +1,4 @@
-"""GP-guided improvement of real grasps: the scorer, searches on it, the study, the CLI."""
-
-import json
+"""Scoring real grasps: the scorer, searches on it, ``grasplab improve`` (API and CLI)."""
 
 import numpy as np
 import pandas as pd
@@ -8,18 +6,17 @@ import pytest
 
 from grasplab.cli import main
 from grasplab.errors import SearchError
-from grasplab.experiments.grasp_metrics import compute_grasp_metrics
-from grasplab.experiments.improvement import (
-    GraspScorer,
-    experience_model,
-    improvement_study,
-    pc_map,
-    run_improve,
-    select_seeds,
-)
-from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
 from grasplab.geometry import builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle
+from grasplab.grasps import (
+    SAMPLER_SETTINGS,
+    GraspScorer,
+    compute_grasp_metrics,
+    experience_model,
+    pc_map,
+    run_improve,
+    sample_grasps,
+)
 from grasplab.hands import Grasp, barrett_hand, read_grasps, write_grasps
 from grasplab.learn.model_io import FittedModel, save_model
 from grasplab.learn.pipeline import PipelineSpec, make_pipeline
@@ -102,14 +99,6 @@ def test_same_seed_same_path_on_real_grasps(setup):
     assert [s.best for s in a.path] == [s.best for s in b.path] and a.score == b.score
 
 
-def test_select_seeds_takes_turns_between_objects():
-    df = pd.DataFrame({"grasp_id": [f"g{i}" for i in range(7)], "object": list("aaaaabb"),
-                       "score": [0.1, 0.2, 0.9, np.nan, 0.3, 0.5, 0.7]})
-    got = select_seeds(df, 4, 0.8, np.random.default_rng(0))
-    assert sorted(got.object) == ["a", "a", "b", "b"] and (got.score < 0.8).all()
-    assert len(select_seeds(df, 10, 0.8, np.random.default_rng(0))) == 5  # all that qualify
-
-
 def test_run_improve_and_the_cli_write_their_files(setup, tmp_path):
     gl = [_low(setup, 0), _low(setup, 1)]
     res = run_improve(setup["model"], gl, setup["hand"], setup["obj"], tmp_path / "api", method="cem", budget=60,
@@ -130,35 +119,6 @@ def test_run_improve_and_the_cli_write_their_files(setup, tmp_path):
     assert pd.read_csv(tmp_path / "cli" / "paths.csv").evaluations.max() <= 41
     assert main(["improve", str(tmp_path / "model.json"), str(tmp_path / "g.csv"), "--object", "soda_can",
                  "--budget", "0", "--out", str(tmp_path / "bad")]) == 1
-
-
-def test_tiny_table5_study(setup, tmp_path):
-    objects = {"soda_can": setup["obj"]}
-    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
-                            methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
-    assert set(out) == {"alg1", "cem+lcb"}
-    for e in out.values():
-        assert e["n"] == 2 and 0 <= e["improved"] <= 2
-        assert e["score_before"] < 0.8 and e["score_after"] >= e["score_before"]
-        for k in ("success_before", "success_after"):
-            assert 0.0 <= e[k] <= 1.0
-        assert len(e["success_before_ci95"]) == 2 and set(e["per_object"]) == {"soda_can"}
-    assert out["alg1"]["score_before"] == out["cem+lcb"]["score_before"]  # the same seeds
-    assert out["alg1"]["success_before"] == out["cem+lcb"]["success_before"]
-    assert set(pd.read_csv(tmp_path / "paths.csv").method) == {"alg1", "cem+lcb"}
-    doc = json.loads((tmp_path / "improvement.json").read_text())
-    assert doc["improvement"] == json.loads(json.dumps(out)) and len(doc["per_seed"]) == 4
-    assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
-    assert len(read_grasps(tmp_path / "seeds.csv")) == 2
-    # a rerun in the same folder resumes: the same grasps, the same trials, nothing new run
-    again = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
-                              methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
-    strip = lambda d: {m: {k: v for k, v in e.items() if k != "search_seconds"} for m, e in d.items()}  # noqa: E731
-    assert strip(again) == strip(out)
-    with pytest.raises(SearchError, match="valid: alg1, cmaes, cem"):
-        improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
-    with pytest.raises(SearchError, match="no model of them"):
-        improvement_study(setup["model"], setup["grasps"], {}, setup["hand"], tmp_path / "y")
 
 
 def test_experience_model_from_a_reproduction_table(setup):

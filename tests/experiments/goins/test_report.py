@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from grasplab.experiments import goins_paper as paper
-from grasplab.experiments.goins_report import comparison_tables, improvement_table, write_goins_report
-from grasplab.experiments.goins_verdicts import CLAIMS, verdicts
+from grasplab.experiments.goins import paper
+from grasplab.experiments.goins.report import comparison_tables, improvement_table, write_goins_report
+from grasplab.experiments.goins.verdicts import CLAIMS, verdicts
 
 
 def run_summary(analysis: dict, **extra) -> dict:

@@ -2,21 +2,21 @@
 
 Stages, each cached in ``out_dir`` so that a rerun skips what is finished:
 
-1. sample   → ``grasps.parquet``: :func:`~grasplab.experiments.sampling.sample_grasps` per object
+1. sample   → ``grasps.parquet``: :func:`~grasplab.grasps.sample_grasps` per object
    (BarrettHand, the nine built-in objects, counts of Fig. 2 scaled to ``grasps``);
 2. metrics  → ``metrics.parquet``: the twelve Table 1 metrics of every grasp;
 3. simulate → ``sim/<object>/``: ``trials`` Goins shake trials per grasp (resumable shards);
 4. table    → ``experience.csv``: one row per grasp (object, the 12 metrics, successes, trials);
    grasps whose trials were all infeasible or sim_error, or whose metrics are NaN, are left
    out and counted in ``summary.json``;
-5. analysis → ``analysis/``: :func:`~grasplab.experiments.analysis.run_analysis`;
+5. analysis → ``analysis/``: :func:`~grasplab.analysis.run_analysis`;
 6. improve  → ``improvement/``: the Table 5 analog
-   (:func:`~grasplab.experiments.improvement.improvement_study`): the default pipeline fitted
+   (:func:`~grasplab.experiments.goins.improvement.improvement_study`): the default pipeline fitted
    on the experience table, low-scoring grasps improved by every search method under one
    budget, shake-tested before and after (``improve=False`` skips it);
 7. report   → ``report.html`` and ``paper_*.csv``, ``verdicts.csv``: every number beside the
-   paper's (:mod:`~grasplab.experiments.goins_report`), the findings decided by
-   :func:`~grasplab.experiments.goins_verdicts.verdicts`.
+   paper's (:mod:`~grasplab.experiments.goins.report`), the findings decided by
+   :func:`~grasplab.experiments.goins.verdicts.verdicts`.
 
 Instead of sampling, ``grasps_file`` imports grasps designed elsewhere (a grasp table,
 docs/reproduce.md "Importing grasps"). Every stage file is written whole or not at all (a
@@ -42,16 +42,15 @@ from pathlib import Path
 
 import pandas as pd
 
+from grasplab.analysis import AnalysisSettings, run_analysis
 from grasplab.data import PAPER_COUNTS, experience_from_frame, write_frame
 from grasplab.errors import GraspLabError, SearchError
-from grasplab.experiments.analysis import AnalysisSettings, run_analysis
-from grasplab.experiments.goins_report import PAPER_OBJECT, write_goins_report
-from grasplab.experiments.goins_verdicts import improvement_verdicts, verdicts
-from grasplab.experiments.grasp_metrics import compute_grasp_metrics
-from grasplab.experiments.improvement import experience_model, improvement_study
-from grasplab.experiments.sampling import SAMPLER_SETTINGS, sample_grasps
+from grasplab.experiments.goins.improvement import improvement_study
+from grasplab.experiments.goins.report import PAPER_OBJECT, write_goins_report
+from grasplab.experiments.goins.verdicts import improvement_verdicts, verdicts
 from grasplab.geometry import BUILTIN_OBJECTS, builtin_object
 from grasplab.hands import GRASP_COLUMNS, Grasp, barrett_hand, read_grasps
+from grasplab.grasps import SAMPLER_SETTINGS, compute_grasp_metrics, experience_model, sample_grasps
 from grasplab.hands.grasp import _parse_preshape
 from grasplab.metrics import METRIC_NAMES
 from grasplab.sim import read_results, simulate
@@ -411,7 +410,7 @@ def reproduce_goins(
                "files": {"grasps": gpath.name, "metrics": mpath.name, "trials": "sim/", "experience": epath.name,
                          "analysis": "analysis/", "report": "report.html"}}
     # Table 5: the study's improvement.json is carried into the summary and the report
-    # (goins_report.improvement_table).
+    # (goins.report.improvement_table).
     if ipath.exists():
         summary["improvement"] = json.loads(ipath.read_text())["improvement"]
         summary["verdicts"] += improvement_verdicts(summary["improvement"])

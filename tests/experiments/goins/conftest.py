@@ -2,7 +2,7 @@
 
 import pytest
 
-from grasplab.experiments import goins_paper as paper
+from grasplab.experiments.goins import paper
 from grasplab.metrics import METRIC_NAMES
 
 

@@ -1,19 +1,16 @@
-"""`grasplab analyze`: the learning half of goins-2016 on any experience table.
+"""What an analysis run writes: summary.json's content, the CSV tables, the figures, report.html.
 
-screen every metric (t-test, threshold classifier; Table 3) → PCA of the significant metrics
-and AUC against the number of components (§4.2) → the GP on metric subsets (Table 4) →
-ROC (Fig. 5), PC1–PC2 probability surface (Fig. 6), learning curve (Fig. 7) → beyond the
-paper: leave-one-group-out, calibration, the binomial-likelihood GP, operating thresholds.
-
-Everything is computed on the same seeded stratified splits, and written to a folder:
-metrics.csv, gp.csv, summary.json, PNG figures and a self-contained report.html.
+:func:`analysis_summary` turns an :class:`~grasplab.analysis.settings.AnalysisResult` into the
+summary dict (versions, settings, the table, Table 3 screen, Table 4 models, PCA, learning
+curves, leave-one-group-out, binomial GP); :func:`write_analysis` writes metrics.csv, gp.csv,
+leave_one_group_out.csv, the PNG figures and report.html. Nothing is recomputed here except the
+Fig. 6 display surface (a GP on PC1–PC2).
 """
 
-import json
+from __future__ import annotations
+
 import platform
-import time
-from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -23,117 +20,17 @@ import sklearn
 from sklearn.decomposition import PCA
 
 from grasplab import __version__
+from grasplab.analysis.settings import AnalysisResult, AnalysisSettings
 from grasplab.data import ExperienceTable, write_frame
-from grasplab.errors import EvaluateError
-from grasplab.evaluate import (
-    calibration_from_holdout,
-    learning_curve,
-    leave_one_group_out,
-    operating_threshold_from_holdout,
-    pca_curve,
-    repeated_holdout,
-    screen_metrics,
-    stratified_splits,
-)
-from grasplab.evaluate.holdout import run_jobs, summarize_holdout
-from grasplab.evaluate.results import GroupResult, HoldoutResult, LearningCurve, MetricScreen, PcaCurve
-from grasplab.learn.gp import BinomialGPClassifier, GPClassifier
-from grasplab.learn.pipeline import PipelineSpec, make_pipeline
+from grasplab.evaluate import calibration_from_holdout, operating_threshold_from_holdout, repeated_holdout
+from grasplab.evaluate.results import HoldoutResult, MetricScreen
+from grasplab.learn.gp import GPClassifier
 from grasplab.learn.preprocess import ZScore
-from grasplab.learn.threshold import ThresholdClassifier
 from grasplab.report import figures
 from grasplab.report.html import HtmlReport
 from grasplab.report.tables import group_table, holdout_table, learning_curve_table, screen_table, with_se
 
-#: ``progress(stage, done, total)``; the CLI draws it as a bar.
-Progress = Callable[[str, int, int], None]
-
-
-@dataclass(frozen=True)
-class AnalysisSettings:
-    """Every choice of an analysis run, recorded in summary.json.
-
-    Attributes:
-        repeats: stratified 80/20 splits for Tables 3 and 4 (paper: 100).
-        curve_repeats: splits per point of the PCA and learning curves (each point refits).
-        test_size: fraction held out per split.
-        seed: seed of every split.
-        alpha: t-test significance level.
-        welch: Welch's t-test instead of Student's pooled t-test.
-        inference: GP inference ("laplace" or "ep").
-        likelihood: GP likelihood ("probit" or "logit").
-        fpr_levels: FPR operating levels.
-        binomial: also evaluate the successes-out-of-trials GP where counts exist.
-        n_jobs: worker processes for the splits (results do not depend on it).
-        learning_sizes: training sizes of the learning curve; empty → chosen from the table.
-        curve_metric: the feature whose threshold classifier the learning curve compares the GP
-            with (goins-2016 Fig. 7 uses grasp energy); None → the metric of highest AUC.
-    """
-
-    repeats: int = 100
-    curve_repeats: int = 20
-    test_size: float = 0.2
-    seed: int = 0
-    alpha: float = 0.05
-    welch: bool = False
-    inference: str = "laplace"
-    likelihood: str = "probit"
-    fpr_levels: tuple[float, ...] = (0.05, 0.10, 0.15)
-    binomial: bool = True
-    n_jobs: int = 1
-    learning_sizes: tuple[int, ...] = ()
-    curve_metric: str | None = None
-
-    def __post_init__(self) -> None:
-        if self.repeats < 2 or self.curve_repeats < 2:
-            raise EvaluateError(f"repeats and curve_repeats must be >= 2, got {self.repeats}, {self.curve_repeats}")
-
-
-@dataclass(frozen=True)
-class AnalysisResult:
-    """What an analysis computed (the files in ``out_dir`` are written from it)."""
-
-    screen: MetricScreen
-    models: tuple[HoldoutResult, ...]
-    best_model: str
-    reference_model: str
-    pca: PcaCurve | None
-    learning: tuple[LearningCurve, ...]
-    groups: GroupResult | None
-    binomial: HoldoutResult | None
-    operating_thresholds: tuple[float, ...]
-    timings: dict = field(default_factory=dict)
-    out_dir: Path | None = None
-    curve_metric: str = ""
-    """The feature of the learning curve's threshold classifier."""
-
-
-def _spec(settings: AnalysisSettings, **kw) -> PipelineSpec:
-    return PipelineSpec(alpha=settings.alpha, welch=settings.welch, inference=settings.inference,
-                        likelihood=settings.likelihood, **kw)
-
-
-def _learning_sizes(n_train: int, settings: AnalysisSettings) -> list[int]:
-    if settings.learning_sizes:
-        return sorted(s for s in settings.learning_sizes if 10 <= s <= n_train)
-    sizes = [s for s in (25, 50, 100, 150, 200, 300, 400, 600, 800, 1200) if s < n_train]
-    return sizes + [n_train]
-
-
-def _binomial_fit_score(spec, X, y, k, m, train, test):
-    pre = make_pipeline(spec)[:-1].fit(X[train], y[train])
-    model = BinomialGPClassifier(likelihood=spec.likelihood).fit(pre.transform(X[train]), k[train], m[train])
-    return model.predict_proba(pre.transform(X[test]))[:, 1]
-
-
-def _binomial_holdout(table, settings, splits, spec, tick) -> HoldoutResult:
-    """The binomial GP on the same splits: fitted on successes/trials, scored on good/bad."""
-    X, y = table.X, table.y
-    k, m = table.successes.astype(float), table.trials.astype(float)
-    jobs = [(spec, X, y, k, m, tr, te) for tr, te in splits]
-    scores = run_jobs(_binomial_fit_score, jobs, settings.n_jobs, tick)
-    return summarize_holdout("GP binomial (significant)", y, splits, scores, True,
-                             fpr_levels=np.asarray(settings.fpr_levels), test_size=settings.test_size, seed=settings.seed)
+__all__ = ["analysis_summary", "json_default", "write_analysis"]
 
 
 def _surface(table: ExperienceTable, screen: MetricScreen, settings: AnalysisSettings, path: Path) -> Path:
@@ -161,107 +58,7 @@ def _surface(table: ExperienceTable, screen: MetricScreen, settings: AnalysisSet
                                    title="GP success probability on PC1–PC2 of the significant metrics")
 
 
-def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, progress: Progress | None = None) -> AnalysisResult:
-    """Run the whole analysis on ``table`` and write its files into ``out_dir``.
-
-    Args:
-        table: the experience table (features, good/bad labels, optional counts and groups).
-        settings: the run's choices.
-        out_dir: folder to write (created).
-        progress: optional ``progress(stage, done, total)``.
-
-    Returns:
-        The ``AnalysisResult``.
-    """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    timings: dict[str, float] = {}
-    clock = time.perf_counter()
-
-    def stage(name):
-        def tick(done, total):
-            if progress is not None:
-                progress(name, done, total)
-        return tick
-
-    def lap(name):
-        nonlocal clock
-        now = time.perf_counter()
-        timings[name] = round(now - clock, 3)
-        clock = now
-
-    X, y, names = table.X, table.y, list(table.feature_names)
-    if settings.curve_metric is not None and settings.curve_metric not in names:
-        raise EvaluateError(f"curve_metric {settings.curve_metric!r} is not a feature of {table.source}; "
-                            f"features: {names}")
-    splits = stratified_splits(y, settings.repeats, settings.test_size, settings.seed)
-    levels = settings.fpr_levels
-
-    screen = screen_metrics(X, y, names, splits=splits, alpha=settings.alpha, welch=settings.welch,
-                            fpr_levels=levels, n_jobs=1)
-    lap("screen")
-    n_sig = int(np.sum(screen.significant))
-
-    candidates = [(f"GP top {k}", _spec(settings, select="top", top_k=k)) for k in (1, 2, 3) if k < len(names)]
-    reference = f"GP significant ({n_sig})"  # the paper's best model; curves and thresholds use it
-    candidates.append((reference, _spec(settings, select="significant")))
-    candidates.append((f"GP all {len(names)}", _spec(settings, select="all")))
-    models = []
-    for label, spec in candidates:
-        models.append(repeated_holdout(make_pipeline(spec), X, y, name=label, splits=splits, fpr_levels=levels,
-                                       n_jobs=settings.n_jobs, progress=stage(label)))
-    models = tuple(models)
-    lap("gp_models")
-    best = max(models, key=lambda r: r.roc.auc_mean)
-    significant = next(m for m in models if m.name == reference)
-
-    pca = None
-    if n_sig >= 2:
-        pca_splits = splits[: settings.curve_repeats]
-        keep = np.flatnonzero(screen.significant)
-        pca = pca_curve(lambda k: make_pipeline(_spec(settings, select="all", n_components=k)), X[:, keep], y,
-                        n_components_list=list(range(1, keep.size + 1)), splits=pca_splits,
-                        n_jobs=settings.n_jobs, progress=stage("PCA curve"))
-    lap("pca_curve")
-
-    if settings.curve_metric is None:
-        best_metric = int(np.argmax([r.roc.auc_mean for r in screen.results]))
-    else:
-        best_metric = names.index(settings.curve_metric)
-    n_train = min(len(tr) for tr, _ in splits)
-    sizes = _learning_sizes(n_train, settings)
-    learning = (
-        learning_curve(make_pipeline(_spec(settings, select="significant")), X, y, sizes=sizes,
-                       repeats=settings.curve_repeats, test_size=settings.test_size, seed=settings.seed,
-                       n_jobs=settings.n_jobs, progress=stage("learning curve"), name="GP (significant)"),
-        learning_curve(ThresholdClassifier(feature=best_metric), X, y, sizes=sizes, repeats=settings.curve_repeats,
-                       test_size=settings.test_size, seed=settings.seed, name=f"{names[best_metric]} threshold"),
-    )
-    lap("learning_curve")
-
-    groups = None
-    if table.groups is not None and np.unique(table.groups).size >= 2:
-        groups = leave_one_group_out(make_pipeline(_spec(settings, select="significant")), X, y, table.groups,
-                                     name="GP (significant)", n_jobs=settings.n_jobs, progress=stage("leave one group out"))
-    lap("leave_one_group_out")
-
-    binomial = None
-    if settings.binomial and table.successes is not None:
-        binomial = _binomial_holdout(table, settings, splits, _spec(settings, select="significant"),
-                                     stage("binomial GP"))
-    lap("binomial")
-
-    thresholds = tuple(operating_threshold_from_holdout(significant, f) for f in levels)
-    result = AnalysisResult(screen=screen, models=models, best_model=best.name, reference_model=reference, pca=pca,
-                            learning=learning, groups=groups, binomial=binomial, operating_thresholds=thresholds, timings=timings, out_dir=out,
-                            curve_metric=names[best_metric])
-    _write(table, settings, result, out)
-    lap("report")
-    (out / "summary.json").write_text(json.dumps(_summary(table, settings, result), indent=1, default=_json_default))
-    return result
-
-
-def _json_default(o):
+def json_default(o):
     if isinstance(o, np.generic):
         return o.item()
     if isinstance(o, np.ndarray):
@@ -286,7 +83,7 @@ def _holdout_summary(r: HoldoutResult) -> dict:
     }
 
 
-def _summary(table: ExperienceTable, settings: AnalysisSettings, result: AnalysisResult) -> dict:
+def analysis_summary(table: ExperienceTable, settings: AnalysisSettings, result: AnalysisResult) -> dict:
     s = result.screen
     doc = {
         "grasplab_version": __version__,
@@ -324,7 +121,7 @@ def _summary(table: ExperienceTable, settings: AnalysisSettings, result: Analysi
     return doc
 
 
-def _write(table: ExperienceTable, settings: AnalysisSettings, result: AnalysisResult, out: Path) -> None:
+def write_analysis(table: ExperienceTable, settings: AnalysisSettings, result: AnalysisResult, out: Path) -> None:
     s = result.screen
     write_frame(screen_table(s), out / "metrics.csv")
     rows = list(result.models) + ([result.binomial] if result.binomial is not None else [])

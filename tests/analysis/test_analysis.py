@@ -8,7 +8,7 @@ import pytest
 
 from grasplab.data import PAPER_COUNTS, experience_from_frame, make_synthetic_experience
 from grasplab.errors import EvaluateError
-from grasplab.experiments.analysis import AnalysisSettings, run_analysis
+from grasplab.analysis import AnalysisSettings, run_analysis
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,71 @@
+"""The Table 5 study: seed choice, searches from every seed, shake tests before and after."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grasplab.errors import SearchError
+from grasplab.experiments.goins.improvement import improvement_study, select_seeds
+from grasplab.geometry import builtin_object
+from grasplab.grasps import GraspScorer, compute_grasp_metrics, sample_grasps
+from grasplab.hands import barrett_hand, read_grasps
+from grasplab.learn.model_io import FittedModel
+from grasplab.learn.pipeline import PipelineSpec, make_pipeline
+from grasplab.metrics import METRIC_NAMES
+
+
+@pytest.fixture(scope="module")
+def setup():
+    """40 sampled soda-can grasps; a real pipeline fitted on their metrics with 'good' meaning
+    an enclosed volume above the median, so the model's best region is known: large
+    ``volume_enclosed``."""
+    hand, obj = barrett_hand(), builtin_object("soda_can")
+    grasps = sample_grasps(obj, hand, 40, seed=1)
+    table = compute_grasp_metrics(grasps, hand, obj)
+    ok = table[table.metrics_reason == ""]
+    y = (ok.volume_enclosed > ok.volume_enclosed.median()).astype(int).to_numpy()
+    pipe = make_pipeline(PipelineSpec()).fit(ok[list(METRIC_NAMES)].to_numpy(), y)
+    model = FittedModel(pipe, tuple(METRIC_NAMES), 0.5, 0.05, 0.8, "test: volume_enclosed > median", len(y))
+    scorer = GraspScorer(model, hand, obj)
+    ev = scorer(grasps)
+    return {"hand": hand, "obj": obj, "grasps": grasps, "model": model, "scorer": scorer, "prob": ev.prob,
+            "table": table}
+
+
+def test_select_seeds_takes_turns_between_objects():
+    df = pd.DataFrame({"grasp_id": [f"g{i}" for i in range(7)], "object": list("aaaaabb"),
+                       "score": [0.1, 0.2, 0.9, np.nan, 0.3, 0.5, 0.7]})
+    got = select_seeds(df, 4, 0.8, np.random.default_rng(0))
+    assert sorted(got.object) == ["a", "a", "b", "b"] and (got.score < 0.8).all()
+    assert len(select_seeds(df, 10, 0.8, np.random.default_rng(0))) == 5  # all that qualify
+
+
+def test_tiny_table5_study(setup, tmp_path):
+    objects = {"soda_can": setup["obj"]}
+    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+                            methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
+    assert set(out) == {"alg1", "cem+lcb"}
+    for e in out.values():
+        assert e["n"] == 2 and 0 <= e["improved"] <= 2
+        assert e["score_before"] < 0.8 and e["score_after"] >= e["score_before"]
+        for k in ("success_before", "success_after"):
+            assert 0.0 <= e[k] <= 1.0
+        assert len(e["success_before_ci95"]) == 2 and set(e["per_object"]) == {"soda_can"}
+    assert out["alg1"]["score_before"] == out["cem+lcb"]["score_before"]  # the same seeds
+    assert out["alg1"]["success_before"] == out["cem+lcb"]["success_before"]
+    assert set(pd.read_csv(tmp_path / "paths.csv").method) == {"alg1", "cem+lcb"}
+    doc = json.loads((tmp_path / "improvement.json").read_text())
+    assert doc["improvement"] == json.loads(json.dumps(out)) and len(doc["per_seed"]) == 4
+    assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
+    assert len(read_grasps(tmp_path / "seeds.csv")) == 2
+    # a rerun in the same folder resumes: the same grasps, the same trials, nothing new run
+    again = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+                              methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
+    strip = lambda d: {m: {k: v for k, v in e.items() if k != "search_seconds"} for m, e in d.items()}  # noqa: E731
+    assert strip(again) == strip(out)
+    with pytest.raises(SearchError, match="valid: alg1, cmaes, cem"):
+        improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
+    with pytest.raises(SearchError, match="no model of them"):
+        improvement_study(setup["model"], setup["grasps"], {}, setup["hand"], tmp_path / "y")
