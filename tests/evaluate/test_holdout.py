@@ -83,9 +83,10 @@ def test_given_splits_and_progress(table) -> None:
     splits = stratified_splits(y, repeats=3, test_size=0.25, seed=9)
     calls = []
     res = repeated_holdout(
-        ThresholdClassifier(), X, y, name="t", splits=splits, progress=lambda done, total: calls.append((done, total))
+        ThresholdClassifier(), X, y, name="t", splits=splits,
+        progress=lambda stage, done, total: calls.append((stage, done, total)),
     )
-    assert calls == [(1, 3), (2, 3), (3, 3)]
+    assert calls == [("holdout", 1, 3), ("holdout", 2, 3), ("holdout", 3, 3)]
     assert res.seed is None  # caller-supplied splits: the seed is not known
     assert res.test_size == pytest.approx(np.mean([te.size / y.size for _, te in splits]))
     again = repeated_holdout(ThresholdClassifier(), X, y, name="t", repeats=3, test_size=0.25, seed=9)

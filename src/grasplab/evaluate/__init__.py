@@ -4,6 +4,11 @@ ROC/AUC/TPR at FPR (``roc``), repeated stratified hold-out (``holdout``), learni
 curves (``curves``), calibration, leave-one-group-out, the per-metric screen of Table 3
 (``screen``) and operating thresholds. Results are the frozen records of ``results``.
 docs/evaluation.md describes every protocol and choice.
+
+The protocols that fit models take ``progress`` (``grasplab.util.Progress``) and call it as
+``progress(stage, done, total)`` after each fit, with one stage name per protocol: "holdout"
+(``repeated_holdout``), "learning curve", "pca curve", "groups" (``leave_one_group_out``),
+"screen" (``screen_metrics``, one unit per metric) and "threshold" (``cv_operating_threshold``).
 """
 
 from grasplab.evaluate.calibration import calibration, calibration_from_holdout

@@ -1,6 +1,4 @@
-"""Input checks shared by the evaluation protocols (private)."""
-
-import numbers
+"""Array input checks shared by the evaluation protocols (private; scalar checks are ``grasplab.util``'s)."""
 
 import numpy as np
 
@@ -61,24 +59,6 @@ def check_xy(X, y) -> tuple[np.ndarray, np.ndarray]:
         rows = np.flatnonzero(~np.all(np.isfinite(X), axis=1))
         raise EvaluateError(f"X: {rows.shape[0]} rows contain NaN or inf (first: row {rows[0]}); values must be finite")
     return X, check_labels(y, n=X.shape[0])
-
-
-def check_n_jobs(n_jobs) -> int:
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, numbers.Integral) or n_jobs == 0:
-        raise EvaluateError(f"n_jobs must be a non-zero integer (1 = serial, -1 = all cores), got {n_jobs!r}")
-    return int(n_jobs)
-
-
-def check_count(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise EvaluateError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def check_fraction(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0.0 < value < 1.0:
-        raise EvaluateError(f"{name} must be a fraction strictly between 0 and 1, got {value!r}")
-    return float(value)
 
 
 def check_levels(levels, name: str = "fpr_levels") -> np.ndarray:

@@ -8,8 +8,9 @@ the non-empty bins agree with it exactly.
 import numpy as np
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_count, check_labels, check_scores
+from grasplab.evaluate._validate import check_labels, check_scores
 from grasplab.evaluate.results import Calibration, HoldoutResult
+from grasplab.util import check_count
 
 
 def calibration(y, prob, bins: int = 10) -> Calibration:
@@ -34,7 +35,7 @@ def calibration(y, prob, bins: int = 10) -> Calibration:
     prob = check_scores(prob, y.shape[0], name="prob")
     if prob.min() < 0.0 or prob.max() > 1.0:
         raise EvaluateError(f"prob: probabilities must lie in [0, 1], got values in [{prob.min()}, {prob.max()}]")
-    bins = check_count(bins, "bins", 1)
+    bins = check_count(bins, "bins", 1, error=EvaluateError)
     edges = np.linspace(0.0, 1.0, bins + 1)
     ids = np.searchsorted(edges[1:-1], prob, side="left")
     counts = np.bincount(ids, minlength=bins)

@@ -2,6 +2,8 @@
 
 Both reuse the hold-out machinery: same split streams, same fit/score step, same parallel
 runner, so their numbers are comparable with ``repeated_holdout`` on the same seed.
+
+Progress stage names: "learning curve" and "pca curve".
 """
 
 from collections.abc import Callable, Sequence
@@ -10,20 +12,12 @@ import numpy as np
 from sklearn.decomposition import PCA
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_count, check_fraction, check_n_jobs, check_xy
-from grasplab.evaluate.holdout import (
-    SUBSET_STREAM,
-    Progress,
-    Split,
-    _rng,
-    fit_score,
-    resolve_splits,
-    run_jobs,
-    stratified_splits,
-)
+from grasplab.evaluate._validate import check_xy
+from grasplab.evaluate.holdout import SUBSET_STREAM, Split, _rng, fit_score, resolve_splits, stratified_splits
 from grasplab.evaluate.results import LearningCurve, PcaCurve
 from grasplab.evaluate.roc import _curve_auc, _mean_se, _vertices
 from grasplab.learn.preprocess import ZScore
+from grasplab.util import Progress, check_count, check_fraction, check_n_jobs, ordered_map
 
 #: Fewest rows of each class in a learning-curve training subset.
 MIN_SUBSET_PER_CLASS = 2
@@ -74,7 +68,8 @@ def learning_curve(
         test_size: fraction of each class in the test set.
         seed: seed of the splits and subsets.
         n_jobs: 1 serial; > 1 or -1 parallel processes with identical results.
-        progress: optional ``callable(done, total)`` after each (repeat, size) fit.
+        progress: optional ``progress("learning curve", done, total)`` after each (repeat,
+            size) fit (``grasplab.util.Progress``).
         name: label for reports (default: the estimator's class name).
 
     Returns:
@@ -85,9 +80,9 @@ def learning_curve(
         EvaluateError: bad table, sizes out of range, or classes too small.
     """
     X, y = check_xy(X, y)
-    n_jobs = check_n_jobs(n_jobs)
-    repeats = check_count(repeats, "repeats", 1)
-    test_size = check_fraction(test_size, "test_size")
+    n_jobs = check_n_jobs(n_jobs, error=EvaluateError)
+    repeats = check_count(repeats, "repeats", 1, error=EvaluateError)
+    test_size = check_fraction(test_size, "test_size", error=EvaluateError)
     sizes_arr = np.asarray(sizes)
     if sizes_arr.ndim != 1 or sizes_arr.shape[0] == 0 or not np.issubdtype(sizes_arr.dtype, np.integer):
         raise EvaluateError(f"sizes: expected a non-empty 1-D sequence of integers, got {sizes!r}")
@@ -110,7 +105,8 @@ def learning_curve(
             k = _subset_counts(int(s), pool_good, pool - pool_good)
             train = np.sort(np.r_[good_order[:k], bad_order[: int(s) - k]])
             jobs.append((estimator, X, y, train, test))
-    aucs = np.array(run_jobs(_test_auc, jobs, n_jobs, progress)).reshape(repeats, sizes_arr.shape[0])
+    aucs = np.array(ordered_map(_test_auc, jobs, n_jobs, progress=progress, stage="learning curve"))
+    aucs = aucs.reshape(repeats, sizes_arr.shape[0])
     mean, se = _mean_se(aucs)
     return LearningCurve(
         name=name if name is not None else type(estimator).__name__,
@@ -155,7 +151,8 @@ def pca_curve(
         test_size: fraction held out per class.
         seed: seed of the splits.
         n_jobs: 1 serial; > 1 or -1 parallel processes with identical results.
-        progress: optional ``callable(done, total)`` after each (k, split) fit.
+        progress: optional ``progress("pca curve", done, total)`` after each (k, split) fit
+            (``grasplab.util.Progress``).
 
     Returns:
         ``PcaCurve`` with the component counts in the order given and the (r, p) AUCs.
@@ -164,7 +161,7 @@ def pca_curve(
         EvaluateError: bad table, component counts out of range, bad splits.
     """
     X, y = check_xy(X, y)
-    n_jobs = check_n_jobs(n_jobs)
+    n_jobs = check_n_jobs(n_jobs, error=EvaluateError)
     ks = np.asarray(n_components_list)
     d = X.shape[1]
     ok = ks.ndim == 1 and ks.shape[0] > 0 and np.issubdtype(ks.dtype, np.integer)
@@ -180,7 +177,8 @@ def pca_curve(
             raise EvaluateError(f"explained_variance_ratio: expected a 1-D array, got shape {evr.shape}")
     use, _, _ = resolve_splits(y, splits, repeats, test_size, seed)
     jobs = [(make_estimator(int(k)), X, y, tr, te) for k in ks for tr, te in use]
-    aucs = np.array(run_jobs(_test_auc, jobs, n_jobs, progress)).reshape(ks.shape[0], len(use)).T
+    aucs = np.array(ordered_map(_test_auc, jobs, n_jobs, progress=progress, stage="pca curve"))
+    aucs = aucs.reshape(ks.shape[0], len(use)).T
     mean, se = _mean_se(aucs)
     return PcaCurve(
         explained_variance_ratio=evr, n_components=ks.astype(int), auc_mean=mean, auc_se=se, auc=aucs

@@ -11,10 +11,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_n_jobs, check_xy
-from grasplab.evaluate.holdout import Progress, fit_score, run_jobs
+from grasplab.evaluate._validate import check_xy
+from grasplab.evaluate.holdout import fit_score
 from grasplab.evaluate.results import GroupResult
 from grasplab.evaluate.roc import _curve_auc, _vertices
+from grasplab.util import Progress, check_n_jobs, ordered_map
 
 
 def _group_auc(estimator, X: np.ndarray, y: np.ndarray, train: np.ndarray, test: np.ndarray) -> float:
@@ -44,7 +45,8 @@ def leave_one_group_out(
         groups: (n,) group label of each row (object name, id); at least 2 distinct.
         name: label for reports.
         n_jobs: 1 serial; > 1 or -1 parallel processes with identical results.
-        progress: optional ``callable(done, total)`` after each group.
+        progress: optional ``progress("groups", done, total)`` after each group
+            (``grasplab.util.Progress``).
 
     Returns:
         ``GroupResult`` with groups in sorted order (as strings), the held-out AUC of each
@@ -56,7 +58,7 @@ def leave_one_group_out(
             training set (all other groups) with a single class.
     """
     X, y = check_xy(X, y)
-    n_jobs = check_n_jobs(n_jobs)
+    n_jobs = check_n_jobs(n_jobs, error=EvaluateError)
     g = np.asarray(groups)
     if g.ndim != 1 or g.shape[0] != y.shape[0]:
         raise EvaluateError(f"groups: expected shape ({y.shape[0]},) to match y, got {g.shape}")
@@ -74,7 +76,7 @@ def leave_one_group_out(
                 f"({n_good} good, {train.shape[0] - n_good} bad); every other-groups set needs both"
             )
         jobs.append((estimator, X, y, train, test))
-    aucs = np.array(run_jobs(_group_auc, jobs, n_jobs, progress), dtype=float)
+    aucs = np.array(ordered_map(_group_auc, jobs, n_jobs, progress=progress, stage="groups"), dtype=float)
     return GroupResult(
         name=name,
         groups=np.array([str(label) for label in labels]),

@@ -9,22 +9,24 @@ Splits are a pure function of ``(y, test_size, seed, repeat index)``: split i is
 whether 10 or 100 repeats are drawn, in one process or many.
 """
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
-from joblib import Parallel, delayed
 from sklearn.base import clone
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_count, check_fraction, check_labels, check_levels, check_n_jobs, check_xy
+from grasplab.evaluate._validate import check_labels, check_levels, check_xy
 from grasplab.evaluate.results import DEFAULT_FPR_LEVELS, HoldoutPredictions, HoldoutResult
 from grasplab.evaluate.roc import DEFAULT_FPR_GRID, _summary, _vertices
+from grasplab.util import Progress, check_count, check_fraction, check_n_jobs, ordered_map
 
 #: Fewest rows of each class allowed on each side of a split.
 MIN_PER_CLASS = 2
 
 Split = tuple[np.ndarray, np.ndarray]
-Progress = Callable[[int, int], None]
+
+#: The stage name ``repeated_holdout`` gives its ``progress`` callback.
+STAGE = "holdout"
 
 #: SeedSequence spawn-key streams, so that different protocols never share random draws.
 SPLIT_STREAM = 0
@@ -69,10 +71,9 @@ def stratified_splits(y, repeats: int = 100, test_size: float = 0.2, seed: int =
             2 of its rows in each of the training and test sets.
     """
     y = check_labels(y)
-    repeats = check_count(repeats, "repeats", 1)
-    test_size = check_fraction(test_size, "test_size")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise EvaluateError(f"seed must be a non-negative integer, got {seed!r}")
+    repeats = check_count(repeats, "repeats", 1, error=EvaluateError)
+    test_size = check_fraction(test_size, "test_size", error=EvaluateError)
+    seed = check_count(seed, "seed", 0, error=EvaluateError)
     members = []
     for label, what in ((1, "good"), (0, "bad")):
         rows = np.flatnonzero(y == label)
@@ -87,7 +88,7 @@ def stratified_splits(y, repeats: int = 100, test_size: float = 0.2, seed: int =
         members.append((rows, k))
     splits = []
     for i in range(repeats):
-        rng = _rng(int(seed), SPLIT_STREAM, i)
+        rng = _rng(seed, SPLIT_STREAM, i)
         test = np.concatenate([rng.permutation(rows)[:k] for rows, k in members])
         mask = np.zeros(y.shape[0], dtype=bool)
         mask[test] = True
@@ -175,35 +176,6 @@ def fit_score(estimator, X: np.ndarray, y: np.ndarray, train: np.ndarray, test: 
             f"{type(model).__name__}.predict_proba gave values in [{score.min()}, {score.max()}], outside [0, 1]"
         )
     return score, is_prob
-
-
-def run_jobs(fn, jobs: Sequence[tuple], n_jobs: int, progress: Progress | None) -> list:
-    """Run ``fn(*job)`` for every job, serially or with joblib's loky processes, in job order.
-
-    Results are identical either way: each job is a pure function of its arguments (the
-    estimator's own ``random_state`` included) and is computed by the same code.
-
-    Args:
-        fn: picklable function.
-        jobs: argument tuples.
-        n_jobs: 1 for serial; otherwise joblib's meaning (-1 = all cores).
-        progress: optional ``callable(done, total)``, called in the calling process after
-            each job finishes, in job order.
-
-    Returns:
-        The results, in job order.
-    """
-    total = len(jobs)
-    if n_jobs == 1:
-        results = (fn(*job) for job in jobs)
-    else:
-        results = Parallel(n_jobs=n_jobs, backend="loky", return_as="generator")(delayed(fn)(*job) for job in jobs)
-    out = []
-    for result in results:
-        out.append(result)
-        if progress is not None:
-            progress(len(out), total)
-    return out
 
 
 def summarize_holdout(
@@ -296,7 +268,8 @@ def repeated_holdout(
         seed: seed of the splits.
         fpr_levels: (k,) FPR levels for TPR (default 0.05, 0.10, 0.15).
         n_jobs: 1 serial; > 1 or -1 runs splits in parallel processes with identical results.
-        progress: optional ``callable(done, total)`` after each finished split.
+        progress: optional ``progress("holdout", done, total)`` after each finished split
+            (``grasplab.util.Progress``).
 
     Returns:
         ``HoldoutResult`` with per-repeat AUC, TPR at levels and Brier (NaN without
@@ -308,10 +281,11 @@ def repeated_holdout(
             arguments, or a model without usable scores.
     """
     X, y = check_xy(X, y)
-    n_jobs = check_n_jobs(n_jobs)
+    n_jobs = check_n_jobs(n_jobs, error=EvaluateError)
     levels = check_levels(fpr_levels)
     use, frac, used_seed = resolve_splits(y, splits, repeats, test_size, seed)
-    out = run_jobs(fit_score, [(estimator, X, y, tr, te) for tr, te in use], n_jobs, progress)
+    jobs = [(estimator, X, y, tr, te) for tr, te in use]
+    out = ordered_map(fit_score, jobs, n_jobs, progress=progress, stage=STAGE)
     kinds = {is_prob for _, is_prob in out}
     if len(kinds) != 1:
         raise EvaluateError(f"{name}: some splits gave probabilities and others decision values; cannot pool them")

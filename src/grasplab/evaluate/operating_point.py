@@ -12,12 +12,15 @@ given rows is at most the target, never above it.
 import numpy as np
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_xy
-from grasplab.evaluate.holdout import Progress, Split, repeated_holdout
+from grasplab.evaluate.holdout import repeated_holdout
 from grasplab.evaluate.results import HoldoutResult
 from grasplab.evaluate.roc import roc_points
+from grasplab.util import Progress, check_real
 
 _FPR_TOLERANCE = 1e-12  # k / n_bad computed in floating point vs a decimal target
+
+#: The stage name ``cv_operating_threshold`` gives its ``progress`` callback.
+STAGE = "threshold"
 
 
 def threshold_at_fpr(y, score, target_fpr: float) -> float:
@@ -38,8 +41,7 @@ def threshold_at_fpr(y, score, target_fpr: float) -> float:
     Raises:
         EvaluateError: see ``roc.roc_points``; a target outside [0, 1].
     """
-    if isinstance(target_fpr, bool) or not isinstance(target_fpr, (int, float)) or not 0.0 <= target_fpr <= 1.0:
-        raise EvaluateError(f"target_fpr must be a number in [0, 1], got {target_fpr!r}")
+    target_fpr = check_real(target_fpr, "target_fpr", low=0.0, high=1.0, error=EvaluateError)
     fpr, tpr, thresholds = roc_points(y, score)
     valid = np.flatnonzero(fpr <= target_fpr + _FPR_TOLERANCE)  # a prefix: fpr is non-decreasing
     best = valid[np.argmax(tpr[valid])]  # first maximum: the highest threshold
@@ -66,17 +68,7 @@ def operating_threshold_from_holdout(result: HoldoutResult, target_fpr: float = 
 
 
 def cv_operating_threshold(
-    estimator,
-    X,
-    y,
-    target_fpr: float = 0.05,
-    *,
-    splits: list[Split] | None = None,
-    repeats: int = 20,
-    test_size: float = 0.2,
-    seed: int = 0,
-    n_jobs: int = 1,
-    progress: Progress | None = None,
+    estimator, X, y, target_fpr: float = 0.05, *, repeats: int = 20, progress: Progress | None = None, **holdout
 ) -> float:
     """Decision threshold giving ``target_fpr`` on pooled out-of-fold predictions.
 
@@ -90,12 +82,11 @@ def cv_operating_threshold(
         X: (n, d) float table.
         y: (n,) int, 1 good, 0 bad.
         target_fpr: largest acceptable FPR, in [0, 1] (paper: 0.05).
-        splits: ``(train_idx, test_idx)`` pairs to use instead of drawing them.
         repeats: number of splits to draw.
-        test_size: fraction held out per class.
-        seed: seed of the splits.
-        n_jobs: 1 serial; > 1 or -1 parallel processes with identical results.
-        progress: optional ``callable(done, total)`` after each split.
+        progress: optional ``progress("threshold", done, total)`` after each split
+            (``grasplab.util.Progress``).
+        **holdout: the other keyword arguments of ``repeated_holdout`` (``splits``,
+            ``test_size``, ``seed``, ``n_jobs``), with its defaults.
 
     Returns:
         t: predict good when P(good) (or the decision value) >= t; ``inf`` if no cut meets
@@ -104,17 +95,7 @@ def cv_operating_threshold(
     Raises:
         EvaluateError: see ``repeated_holdout`` and ``threshold_at_fpr``.
     """
-    X, y = check_xy(X, y)
-    result = repeated_holdout(
-        estimator,
-        X,
-        y,
-        name=type(estimator).__name__,
-        splits=splits,
-        repeats=repeats,
-        test_size=test_size,
-        seed=seed,
-        n_jobs=n_jobs,
-        progress=progress,
-    )
+    target_fpr = check_real(target_fpr, "target_fpr", low=0.0, high=1.0, error=EvaluateError)
+    tick = None if progress is None else (lambda _stage, done, total: progress(STAGE, done, total))
+    result = repeated_holdout(estimator, X, y, name=type(estimator).__name__, repeats=repeats, progress=tick, **holdout)
     return operating_threshold_from_holdout(result, target_fpr)

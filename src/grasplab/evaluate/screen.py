@@ -15,11 +15,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from grasplab.errors import EvaluateError
-from grasplab.evaluate._validate import check_levels, check_n_jobs, check_xy
-from grasplab.evaluate.holdout import Split, resolve_splits, run_jobs, summarize_holdout
+from grasplab.evaluate._validate import check_levels, check_xy
+from grasplab.evaluate.holdout import Split, resolve_splits, summarize_holdout
 from grasplab.evaluate.results import DEFAULT_FPR_LEVELS, HoldoutResult, MetricScreen
 from grasplab.learn.screening import t_tests
 from grasplab.learn.threshold import DIRECTIONS, fit_threshold_rule
+from grasplab.util import Progress, check_n_jobs, check_real, ordered_map
 
 
 def _screen_one(
@@ -58,6 +59,7 @@ def screen_metrics(
     welch: bool = False,
     fpr_levels=DEFAULT_FPR_LEVELS,
     n_jobs: int = 1,
+    progress: Progress | None = None,
 ) -> MetricScreen:
     """Screen every metric column: t-test on the whole table and threshold ROC (Table 3).
 
@@ -74,6 +76,8 @@ def screen_metrics(
         welch: Welch's unequal-variance t-test instead of Student's pooled one.
         fpr_levels: (k,) FPR levels for TPR and "% success".
         n_jobs: 1 serial; > 1 or -1 spreads metrics over processes, identical results.
+        progress: optional ``progress("screen", done, total)`` after each metric
+            (``grasplab.util.Progress``).
 
     Returns:
         ``MetricScreen`` in column order (sort by ``p_value`` for the paper's table), with the
@@ -84,17 +88,16 @@ def screen_metrics(
         EvaluateError: bad table, names or arguments; too few rows of a class.
     """
     X, y = check_xy(X, y)
-    n_jobs = check_n_jobs(n_jobs)
+    n_jobs = check_n_jobs(n_jobs, error=EvaluateError)
     levels = check_levels(fpr_levels)
     names = [str(nm) for nm in names] if not isinstance(names, str) else None
     if names is None or len(names) != X.shape[1]:
         raise EvaluateError(f"names: expected {X.shape[1]} metric names (one per column of X), got {names!r}")
-    if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 <= alpha <= 1.0:
-        raise EvaluateError(f"alpha must be a number in [0, 1], got {alpha!r}")
+    alpha = check_real(alpha, "alpha", low=0.0, high=1.0, error=EvaluateError)
     use, frac, used_seed = resolve_splits(y, splits, repeats, test_size, seed)
     t, p = t_tests(X, y, welch=bool(welch))
     jobs = [(X[:, j], y, use, names[j], levels, frac, used_seed) for j in range(X.shape[1])]
-    out = run_jobs(_screen_one, jobs, n_jobs, None)
+    out = ordered_map(_screen_one, jobs, n_jobs, progress=progress, stage="screen")
     votes = np.stack([v for _, v in out])
     return MetricScreen(
         names=np.array(names),
@@ -103,7 +106,7 @@ def screen_metrics(
         significant=p <= alpha,
         direction=np.array([DIRECTIONS[int(np.argmax(v))] for v in votes]),
         results=tuple(r for r, _ in out),
-        alpha=float(alpha),
+        alpha=alpha,
         welch=bool(welch),
         direction_votes=votes,
     )
