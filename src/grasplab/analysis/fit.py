@@ -22,7 +22,7 @@ from grasplab.evaluate import operating_threshold_from_holdout, repeated_holdout
 from grasplab.evaluate.results import HoldoutResult
 from grasplab.learn.model_io import FittedModel, load_model
 from grasplab.learn.pipeline import PipelineSpec, make_pipeline
-from grasplab.util import Progress, check_count, check_real, stage_progress
+from grasplab.util import Progress, check_count, check_real
 
 __all__ = ["FIT_STAGE", "SCORE_COLUMNS", "FitResult", "Scored", "fit_model", "score_file", "score_frame"]
 
@@ -89,8 +89,9 @@ def fit_model(table: ExperienceTable, spec: PipelineSpec = PipelineSpec(), *, fp
     """
     fpr = check_real(fpr, "fpr", low=0.0, high=1.0, closed="neither", error=EvaluateError)
     repeats = check_count(repeats, "repeats", 1, error=EvaluateError)
+    tick = None if progress is None else (lambda _stage, done, total: progress(FIT_STAGE, done, total))
     held = repeated_holdout(make_pipeline(spec), table.X, table.y, name="model", repeats=repeats, seed=seed,
-                            n_jobs=n_jobs, progress=stage_progress(progress, FIT_STAGE))
+                            n_jobs=n_jobs, progress=tick)
     cut = operating_threshold_from_holdout(held, fpr)
     pipeline = make_pipeline(spec).fit(table.X, table.y)
     model = FittedModel(pipeline=pipeline, feature_names=table.feature_names, decision_threshold=cut, target_fpr=fpr,
