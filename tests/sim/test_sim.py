@@ -32,10 +32,10 @@ def run(scene, grasp, protocol, n):
 
 def test_power_grasp_around_soda_can_holds(can_scene):
     rows = run(can_scene, can_power(), GoinsProtocol(), 10)
-    outcomes = [r["outcome"] for r in rows]
+    outcomes = [r.outcome for r in rows]
     assert outcomes.count("success") >= 9, outcomes
-    assert all(r["n_contacts"] >= 3 for r in rows)
-    assert all(r["displacement_m"] < 0.03 for r in rows)
+    assert all(r.n_contacts >= 3 for r in rows)
+    assert all(r.displacement_m < 0.03 for r in rows)
 
 
 def test_low_friction_pinch_on_heavy_pitcher_fails():
@@ -52,11 +52,11 @@ def test_low_friction_pinch_on_heavy_pitcher_fails():
     base = builtin_object("pitcher")
     heavy = Scene(parallel_jaw(), dataclasses.replace(base, mass=1.0, inertia=base.inertia * (1.0 / base.mass)))
     slippery = run(heavy, g, GoinsProtocol(friction=0.1), 2)
-    assert [(r["outcome"], r["lifted"]) for r in slippery] == [("failure", False)] * 2, slippery
+    assert [(r.outcome, r.lifted) for r in slippery] == [("failure", False)] * 2, slippery
     rubber = run(heavy, g, GoinsProtocol(friction=1.0), 2)
-    assert all(r["lifted"] for r in rubber), rubber
+    assert all(r.lifted for r in rubber), rubber
     light = run(Scene(parallel_jaw(), base), g, GoinsProtocol(), 1)[0]
-    assert light["outcome"] == "success", light
+    assert light.outcome == "success", light
 
 
 def test_gravity_off_closed_grasps_hold():
@@ -65,8 +65,8 @@ def test_gravity_off_closed_grasps_hold():
     g_box = Grasp("box", "cracker_box", [0.0, 0.0, 0.21 + 0.021], DOWN, spread=0.0)
     for sc, g in ((box, g_box), (Scene(barrett_hand(), builtin_object("soda_can")), can_power())):
         rows = run(sc, g, p, 2)
-        assert all(r["n_contacts"] > 0 for r in rows)
-        assert [r["outcome"] for r in rows] == ["success", "success"], (g.id, rows)
+        assert all(r.n_contacts > 0 for r in rows)
+        assert [r.outcome for r in rows] == ["success", "success"], (g.id, rows)
 
 
 def test_parallel_jaw_holds_box_across_narrow_side():
@@ -74,21 +74,21 @@ def test_parallel_jaw_holds_box_across_narrow_side():
     q = quat_mul(quat_from_axis_angle([0, 0, 1], np.pi / 2), DOWN)  # jaws close along world y (60 mm)
     g = Grasp("pj", "cracker_box", [0.0, 0.0, 0.21 + 0.003], q)
     rows = run(sc, g, GoinsProtocol(), 3)
-    assert [r["outcome"] for r in rows] == ["success"] * 3, rows
+    assert [r.outcome for r in rows] == ["success"] * 3, rows
 
 
 def test_grasp_inside_object_is_infeasible(can_scene):
     g = Grasp("inside", "soda_can", [0.0, 0.0, 0.06], SIDE)
     rows = run(can_scene, g, GoinsProtocol(), 2)
-    assert [r["outcome"] for r in rows] == ["infeasible"] * 2
-    assert "penetrates" in rows[0]["warnings"]
+    assert [r.outcome for r in rows] == ["infeasible"] * 2
+    assert "penetrates" in rows[0].warnings
     below = Grasp("below", "soda_can", [0.0, 0.0, -0.05], quat_from_axis_angle([1, 0, 0], 0.0))
-    assert run(can_scene, below, GoinsProtocol(), 1)[0]["outcome"] == "infeasible"
+    assert run(can_scene, below, GoinsProtocol(), 1)[0].outcome == "infeasible"
 
 
 def test_instability_is_sim_error_not_failure(can_scene):
     rows = run(can_scene, can_power(), GoinsProtocol(speed_limit=1e-6), 1)
-    assert rows[0]["outcome"] == "sim_error" and rows[0]["class"] is None
+    assert rows[0].outcome == "sim_error" and rows[0].class_ is None
 
 
 def test_contact_sensors_equal_contact_scan(can_scene):
@@ -120,15 +120,15 @@ def test_islands_setting_and_replay_identity(can_scene):
     rec = []
     row = run_trial(isl, can_power(), GoinsProtocol(), 0, 3, record=rec)
     end = isl.data.qpos.copy()
-    assert replay(isl, rec) == row["steps"] and np.array_equal(isl.data.qpos, end)
+    assert replay(isl, rec) == row.steps and np.array_equal(isl.data.qpos, end)
 
 
 def test_morales_classes(can_scene):
     p = MoralesProtocol(trials=3, orientations=(0.0,))
     rows = run(can_scene, can_power(), p, 1)
-    assert rows[0]["class"] == "A" and rows[0]["outcome"] == "success"
+    assert rows[0].class_ == "A" and rows[0].outcome == "success"
     far = Grasp("far", "soda_can", [-0.2, 0.0, 0.06], SIDE)  # closes on air: never lifted
-    assert run(can_scene, far, p, 1)[0]["class"] == "E"
+    assert run(can_scene, far, p, 1)[0].class_ == "E"
     assert MoralesProtocol().orientation(11) == pytest.approx(4 * np.pi / 3)
     assert MoralesProtocol().trials == 12
 
@@ -150,7 +150,7 @@ def test_same_seed_same_row_and_seeds_independent(can_scene):
     a = run_trial(can_scene, can_power(), GoinsProtocol(), 0, 123)
     run_trial(can_scene, can_power(), GoinsProtocol(), 1, 7)
     b = run_trial(can_scene, can_power(), GoinsProtocol(), 0, 123)
-    assert a == b or all((a[k] == b[k]) or (a[k] != a[k] and b[k] != b[k]) for k in a)
+    assert a.same_as(b)
     assert trial_seed(0, "g", 0) != trial_seed(0, "g", 1) != trial_seed(1, "g", 0)
 
 
@@ -244,4 +244,4 @@ def test_real_cad_mesh_simulates():
     # far above the glass: closes on air, never lifted, but the scene runs cleanly
     g = Grasp("air", glass.name, [0.06, 0.4, 0.06], quat_from_axis_angle([1, 0, 0], np.pi / 2))
     r = run(sc, g, GoinsProtocol(), 1)[0]
-    assert r["outcome"] in ("failure", "success")
+    assert r.outcome in ("failure", "success")

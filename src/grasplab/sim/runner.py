@@ -2,8 +2,14 @@
 
 Results folder layout::
 
-    RESULTS/run.json          what was run (format version, hand, object, protocol, seed, trials)
+    RESULTS/_run.json         what was run (format version, hand, object, protocol, seed, trials)
     RESULTS/shard-*.parquet   trial rows, one shard per finished batch (written atomically)
+
+The folder is a Parquet dataset: every shard has the schema
+:data:`~grasplab.sim.records.SHARD_SCHEMA`, and dataset readers skip files whose names start
+with ``_`` or ``.`` (the metadata, a shard being written), so ``pandas.read_parquet(RESULTS)``
+reads all trial rows. Folders written before the metadata was renamed hold ``run.json``; a
+resumed run reads it and renames it.
 
 A killed run loses at most the batches in flight; ``resume=True`` skips every
 (grasp_id, trial) already in a shard, so nothing is repeated or duplicated. A trial's seed
@@ -25,25 +31,47 @@ from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
 
 import grasplab
 from grasplab.errors import SimError
 from grasplab.geometry import ObjectModel
 from grasplab.hands import Grasp, Hand
+from grasplab.sim.outcomes import OutcomeCounts, outcome_counts
 from grasplab.sim.protocols import get_protocol
 from grasplab.sim.ray_backend import run_ray
+from grasplab.sim.records import TrialResult, empty_results, shard_table
 from grasplab.sim.scene import Scene, SceneParams
-from grasplab.sim.trial import TRIAL_COLUMNS, run_trial, trial_seed
+from grasplab.sim.trial import run_trial, trial_seed
+from grasplab.util import atomic_write, check_count, write_json
 
-__all__ = ["SimulationSummary", "simulate", "read_results", "run_batch", "RESULTS_FORMAT_VERSION"]
+__all__ = ["SimulationSummary", "simulate", "summarize", "read_results", "run_batch", "RESULTS_FORMAT_VERSION",
+           "MANIFEST"]
 
 RESULTS_FORMAT_VERSION = 1
+MANIFEST = "_run.json"
+"""The metadata file of a results folder (its ``_`` keeps it out of Parquet datasets)."""
+_LEGACY_MANIFEST = "run.json"
 _SCENES: dict = {}
 
 
 @dataclass(frozen=True)
 class SimulationSummary:
-    """What a run did. Rates are over trials that ran (excluding infeasible and sim_error)."""
+    """What a run did, by the rule of :mod:`grasplab.sim.outcomes`.
+
+    ``success_rate`` is success / (success + failure); the infeasible and sim_error trials are
+    excluded from it and counted beside it. A grasp is good when its own rate reaches the
+    protocol's ``good_threshold``; a grasp with no executed trial is not good.
+
+    Attributes:
+        trials: rows in the folder (new and resumed). new_trials: rows this call ran.
+        success, failure, infeasible, sim_error: trials per outcome.
+        success_rate: success / executed (NaN when none was executed).
+        grasps: grasps with a row. good_grasps: of them, those rated good.
+        seconds: wall time of this call [s]. trials_per_second: new_trials / seconds.
+        out: the results folder.
+    """
 
     trials: int
     new_trials: int
@@ -57,6 +85,21 @@ class SimulationSummary:
     seconds: float
     trials_per_second: float
     out: str
+
+    @property
+    def counts(self) -> OutcomeCounts:
+        """The outcome counts the rate rests on."""
+        return OutcomeCounts(self.success, self.failure, self.infeasible, self.sim_error)
+
+    @property
+    def executed(self) -> int:
+        """Trials the rate is computed over (success + failure)."""
+        return self.success + self.failure
+
+    @property
+    def excluded(self) -> int:
+        """Trials left out of the rate (infeasible + sim_error)."""
+        return self.infeasible + self.sim_error
 
 
 def _scene_key(hand: Hand, obj: ObjectModel, params: SceneParams) -> tuple:
@@ -78,16 +121,10 @@ def _scene(hand: Hand, obj: ObjectModel, params: SceneParams) -> Scene:
 
 
 def run_batch(hand: Hand, obj: ObjectModel, scene_params: SceneParams, protocol, seed: int,
-              work: list[tuple[Grasp, int]]) -> list[dict]:
+              work: list[tuple[Grasp, int]]) -> list[TrialResult]:
     """Run (grasp, trial) pairs in this process; the unit of work for every backend."""
     sc = _scene(hand, obj, scene_params)
-    rows = []
-    version = f"grasplab {grasplab.__version__}"
-    for grasp, trial in work:
-        row = run_trial(sc, grasp, protocol, trial, trial_seed(seed, grasp.id, trial))
-        row["version"] = version
-        rows.append(row)
-    return rows
+    return [run_trial(sc, grasp, protocol, trial, trial_seed(seed, grasp.id, trial)) for grasp, trial in work]
 
 
 def _mp_context():
@@ -98,25 +135,23 @@ def _mp_context():
     return get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
 
 
-def _write_shard(rows: list[dict], out: Path) -> Path:
-    import pandas as pd
-
-    df = pd.DataFrame(rows, columns=list(TRIAL_COLUMNS) + ["version"])
+def _write_shard(records: list[TrialResult], out: Path) -> Path:
+    """Write one batch's records as a new shard (atomically: a killed run leaves no half shard)."""
+    table = shard_table(records, f"grasplab {grasplab.__version__}")
     path = out / f"shard-{time.strftime('%Y%m%d%H%M%S')}-{uuid.uuid4().hex[:8]}.parquet"
-    tmp = path.with_suffix(".tmp")
-    df.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
-    return path
+    return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
 
 
-def read_results(out: str | Path):
-    """All trial rows of a results folder as a DataFrame sorted by (grasp_id, trial)."""
-    import pandas as pd
+def read_results(out: str | Path) -> pd.DataFrame:
+    """All trial rows of a results folder as a DataFrame sorted by (grasp_id, trial).
 
+    Columns :data:`~grasplab.sim.records.SHARD_COLUMNS`; ``TrialResult.from_dict`` reads a row
+    back as a record. The same rows as ``pandas.read_parquet(out)``, in this order.
+    """
     out = Path(out)
     shards = sorted(out.glob("shard-*.parquet"))
     if not shards:
-        return pd.DataFrame(columns=list(TRIAL_COLUMNS) + ["version"])
+        return empty_results()
     df = pd.concat([pd.read_parquet(s) for s in shards], ignore_index=True)
     return df.sort_values(["grasp_id", "trial"], kind="stable").reset_index(drop=True)
 
@@ -184,31 +219,17 @@ def simulate(
     """
     if isinstance(protocol, str):
         protocol = get_protocol(protocol)
-    trials = protocol.trials if trials is None else int(trials)
-    if trials < 1 or batch_size < 1:
-        raise SimError("trials and batch_size must be >= 1")
+    trials = protocol.trials if trials is None else check_count(trials, "trials", 1, error=SimError)
+    batch_size = check_count(batch_size, "batch_size", 1, error=SimError)
     if backend not in ("local", "ray"):
         raise SimError(f"unknown backend {backend!r}; valid: local, ray")
-    ids = [g.id for g in grasps]
-    if len(set(ids)) != len(ids):
-        raise SimError("grasp ids must be unique")
-    wrong = sorted({g.object for g in grasps} - {obj.name})
-    if wrong:
-        raise SimError(f"grasps name objects {wrong} but the object simulated is {obj.name!r}")
+    _check_grasps(grasps, obj)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    manifest = _manifest(hand, obj, protocol, scene_params, seed, trials)
-    mpath = out / "run.json"
     existing = read_results(out)
     if len(existing) and not resume:
         raise SimError(f"{str(out)!r} already holds results; pass resume=True to continue, or use a new folder")
-    if mpath.exists() and resume:
-        old = json.loads(mpath.read_text())
-        keys = ("format_version", "hand", "object", "protocol", "scene", "seed", "trials", "hand_params")
-        diff = [k for k in keys if old.get(k) != manifest.get(k)]
-        if diff:
-            raise SimError(f"{str(out)!r} holds a different run (differs in {', '.join(diff)}); use a new folder")
-    mpath.write_text(json.dumps(manifest, indent=1))
+    _claim(out, _manifest(hand, obj, protocol, scene_params, seed, trials), resume)
     done = set(zip(existing["grasp_id"].astype(str), existing["trial"].astype(int))) if len(existing) else set()
     todo = [(g, t) for g in grasps for t in range(trials) if (g.id, t) not in done]
     batches = [todo[i:i + batch_size] for i in range(0, len(todo), batch_size)]
@@ -221,11 +242,11 @@ def simulate(
 
     tally = _Tally.of(existing)
 
-    def finished(rows):
+    def finished(records: list[TrialResult]):
         nonlocal n_done
-        _write_shard(rows, out)
-        tally.add(rows)
-        n_done += len(rows)
+        _write_shard(records, out)
+        tally.add((r.grasp_id, r.outcome) for r in records)
+        n_done += len(records)
         if progress is not None:
             progress(n_done, total)
 
@@ -253,43 +274,64 @@ def simulate(
     return tally.summary(out, protocol, new_trials=len(todo), seconds=seconds)
 
 
+def _check_grasps(grasps: list[Grasp], obj: ObjectModel) -> None:
+    """Grasp ids unique, every grasp of ``obj``; else a SimError."""
+    ids = [g.id for g in grasps]
+    if len(set(ids)) != len(ids):
+        raise SimError("grasp ids must be unique")
+    others = sorted({g.object for g in grasps} - {obj.name})
+    if others:
+        raise SimError(f"grasps name objects {others} but the object simulated is {obj.name!r}")
+
+
+_SAME_RUN_KEYS = ("format_version", "hand", "object", "protocol", "scene", "seed", "trials", "hand_params")
+
+
+def _claim(out: Path, manifest: dict, resume: bool) -> None:
+    """Write the run's metadata to ``out/_run.json``; on resume, first check that the folder's
+    metadata (``_run.json``, or ``run.json`` of folders written before the rename, which is
+    then removed) describes the same run."""
+    path, legacy = out / MANIFEST, out / _LEGACY_MANIFEST
+    found = path if path.exists() else legacy if legacy.exists() else None
+    if resume and found is not None:
+        old = json.loads(found.read_text())
+        diff = [k for k in _SAME_RUN_KEYS if old.get(k) != manifest.get(k)]
+        if diff:
+            raise SimError(f"{str(out)!r} holds a different run (differs in {', '.join(diff)}); use a new folder")
+    write_json(path, manifest)
+    if legacy.exists():
+        legacy.unlink()
+
+
 class _Tally:
-    """Outcome counts per grasp, kept as batches finish, so that :func:`simulate` need not
-    read its shards back for the summary (that read cost ~70 ms per run of 13 shards, in the
-    parent process, which shares the cores with the workers)."""
+    """Outcome counts per grasp and in all, kept as batches finish, so that :func:`simulate`
+    need not read its shards back for the summary (the parent process shares the cores with
+    the workers)."""
 
     def __init__(self):
-        self.grasps: dict[str, list[int]] = {}  # grasp id -> [successes, failures]
-        self.counts = {o: 0 for o in ("success", "failure", "infeasible", "sim_error")}
-        self.trials = 0
+        self.grasps: dict[str, list[str]] = {}  # grasp id -> its trials' outcomes
 
     @classmethod
-    def of(cls, df) -> "_Tally":
+    def of(cls, df: pd.DataFrame) -> "_Tally":
         t = cls()
         if len(df):
-            t.add(df[["grasp_id", "outcome"]].to_dict("records"))
+            t.add(zip(df["grasp_id"], df["outcome"]))
         return t
 
-    def add(self, rows) -> None:
-        for r in rows:
-            o = r["outcome"]
-            self.counts[o] = self.counts.get(o, 0) + 1
-            self.trials += 1
-            g = self.grasps.setdefault(str(r["grasp_id"]), [0, 0])
-            if o == "success":
-                g[0] += 1
-            elif o == "failure":
-                g[1] += 1
+    def add(self, pairs) -> None:
+        """Count (grasp id, outcome) pairs."""
+        for gid, outcome in pairs:
+            self.grasps.setdefault(str(gid), []).append(str(outcome))
 
     def summary(self, out, protocol, new_trials: int, seconds: float) -> SimulationSummary:
-        s, f = self.counts["success"], self.counts["failure"]
-        good = sum(1 for ok, bad in self.grasps.values() if ok + bad and ok / (ok + bad) >= protocol.good_threshold)
+        per_grasp = [outcome_counts(o) for o in self.grasps.values()]
+        c = outcome_counts(o for outcomes in self.grasps.values() for o in outcomes)
+        good = sum(1 for g in per_grasp if g.executed and g.rate >= protocol.good_threshold)
         return SimulationSummary(
-            trials=self.trials, new_trials=int(new_trials), success=s, failure=f,
-            infeasible=self.counts["infeasible"], sim_error=self.counts["sim_error"],
-            success_rate=s / (s + f) if s + f else float("nan"), grasps=len(self.grasps), good_grasps=good,
-            seconds=float(seconds), trials_per_second=new_trials / seconds if seconds > 0 else float("nan"),
-            out=str(out),
+            trials=c.total, new_trials=int(new_trials), success=c.success, failure=c.failure,
+            infeasible=c.infeasible, sim_error=c.sim_error, success_rate=c.rate, grasps=len(self.grasps),
+            good_grasps=good, seconds=float(seconds),
+            trials_per_second=new_trials / seconds if seconds > 0 else float("nan"), out=str(out),
         )
 
 

@@ -16,17 +16,12 @@ import numpy as np
 
 from grasplab.geometry.transforms import compose, quat_from_axis_angle, quat_mul, quat_rotate
 from grasplab.hands import Grasp
+from grasplab.sim.outcomes import OUTCOMES
+from grasplab.sim.records import TRIAL_COLUMNS, TrialResult
 from grasplab.sim.scene import Scene
 
-__all__ = ["trial_seed", "run_trial", "replay", "TRIAL_COLUMNS", "OUTCOMES"]
+__all__ = ["trial_seed", "run_trial", "replay", "TRIAL_COLUMNS", "OUTCOMES", "TrialResult"]
 
-OUTCOMES = ("success", "failure", "infeasible", "sim_error")
-TRIAL_COLUMNS = (
-    "grasp_id", "object", "hand", "protocol", "trial", "seed", "outcome", "class", "lifted",
-    "displacement_m", "rotation_rad", "n_contacts", "n_contacts_end", "drop_time_s", "sim_time_s",
-    "steps", "closed_q", "noise_dx", "noise_dy", "noise_dyaw", "noise_friction", "noise_mass",
-    "orientation", "warnings",
-)
 _BAD_WARNINGS = tuple(int(w) for w in (
     mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_CONTACTFULL, mujoco.mjtWarning.mjWARN_CNSTRFULL,
@@ -91,7 +86,7 @@ class _Runner:
         self.dt = scene.params.timestep * self.n
         self.steps = 0
         self.warn = []
-        self._hc = 0
+        self._health_clock = 0  # controller updates so far; the health check runs every 4th
         sc = scene
         self._sensors = sc.watch_sensors
         d = self.d  # views into the data, live for its lifetime (cheaper than attribute lookups)
@@ -132,24 +127,28 @@ class _Runner:
     def drive(self, ctrl_rows: np.ndarray, st: "_State | None" = None, series: int = 0) -> bool:
         """Run one chunk per row of arm set-points ``ctrl_rows`` (k, 6); with a drop state,
         watch after each chunk and stop at a drop (returns True then)."""
-        m, d, n = self.m, self.d, self.n
         act = self.s.arm_act
         a0 = int(act[0])
         if np.array_equal(act, np.arange(a0, a0 + len(act))):
             act = slice(a0, a0 + len(act))  # contiguous: a slice assignment is cheaper
-        ctrl, step, log = d.ctrl, mujoco.mj_step, self.log is not None
+        ctrl, chunk = self.d.ctrl, self.step_chunk
         for row in ctrl_rows:
             ctrl[act] = row
-            if log:
-                self._record()
-            step(m, d, nstep=n)
-            self.steps += n
-            self._hc += 1
-            if self._hc % 4 == 0:
-                self.check_health()
+            chunk()
             if st is not None and self.watch(st, series):
                 return True
         return False
+
+    def step_chunk(self):
+        """One controller update: log it (when recording), ``control_steps`` physics steps in one
+        ``mj_step`` call, and the health check every 4th update."""
+        if self.log is not None:
+            self._record()
+        mujoco.mj_step(self.m, self.d, nstep=self.n)
+        self.steps += self.n
+        self._health_clock += 1
+        if self._health_clock % 4 == 0:
+            self.check_health()
 
     def hand_object_contacts(self) -> int:
         """Hand-object contacts now, from the scene's sensor (equal to ``Scene.contacts()[0]``,
@@ -188,7 +187,7 @@ class _Runner:
             return True
         return False
 
-    def run(self, grasp: Grasp, trial: int, seed: int) -> dict:
+    def run(self, grasp: Grasp, trial: int, seed: int) -> TrialResult:
         s, p, m, d = self.s, self.p, self.m, self.d
         hand, obj = s.hand, s.obj
         rng = np.random.default_rng(seed)
@@ -196,7 +195,7 @@ class _Runner:
         yaw0 = p.orientation(trial)
         row = {
             "grasp_id": grasp.id, "object": obj.name, "hand": hand.name, "protocol": p.name, "trial": int(trial),
-            "seed": int(seed), "outcome": "failure", "class": None, "lifted": False, "displacement_m": np.nan,
+            "seed": int(seed), "outcome": "failure", "class_": None, "lifted": False, "displacement_m": np.nan,
             "rotation_rad": np.nan, "n_contacts": 0, "n_contacts_end": 0, "drop_time_s": np.nan,
             "sim_time_s": 0.0, "steps": 0, "closed_q": "", **noise, "orientation": yaw0, "warnings": "",
         }
@@ -215,7 +214,7 @@ class _Runner:
         _, _, _, pen = s.contacts()
         if pen > p.penetration_tolerance:
             row.update(outcome="infeasible", warnings=f"hand penetrates object or table by {pen * 1000:.1f} mm at the grasp pose")
-            return row
+            return TrialResult(**row)
         approach = quat_rotate(hand_quat, z)
         start = -p.standoff * approach
         s.place(obj_pos, obj_quat, hand_pos, hand_quat, jv, spread_ctrl, friction_scale=noise["noise_friction"],
@@ -252,7 +251,7 @@ class _Runner:
             if not lifted:
                 row.update(outcome="failure", drop_time_s=float(d.time))
                 if p.name == "morales":
-                    row["class"] = "E"
+                    row["class_"] = "E"
                 return self._finish(row)
             s.remove_table()
             st = _State()
@@ -285,13 +284,13 @@ class _Runner:
             if dropped:
                 row.update(outcome="failure", drop_time_s=st.dropped_at)
                 if p.name == "morales":
-                    row["class"] = "DCB"[st.drop_series]
+                    row["class_"] = "DCB"[st.drop_series]
             else:
                 row["outcome"] = "success"
                 if p.name == "morales":
-                    row["class"] = "A"
+                    row["class_"] = "A"
         except _Abort as ab:
-            row.update(outcome=ab.outcome, warnings=ab.why, **{"class": None})
+            row.update(outcome=ab.outcome, warnings=ab.why, class_=None)
         return self._finish(row)
 
     def close(self):
@@ -314,15 +313,8 @@ class _Runner:
         cand = np.empty_like(lo)
         moved = np.empty_like(lo)
         ratchet = p.non_backdrivable
-        n, step, log = self.n, mujoco.mj_step, self.log is not None
         for k in range(1, n_max + 1):
-            if log:
-                self._record()
-            step(m, d, nstep=n)
-            self.steps += n
-            self._hc += 1
-            if self._hc % 4 == 0:
-                self.check_health()
+            self.step_chunk()
             q = hist[k]
             q[:] = d.qpos[qadr]
             if ratchet:
@@ -336,22 +328,25 @@ class _Runner:
                 if ((moved < thresh) | (q >= at_limit)).all():
                     break
 
-    def _finish(self, row):
+    def _finish(self, row: dict) -> TrialResult:
+        """The record of a trial that got past the feasibility check: a last health check, then
+        the end counts."""
         if row["outcome"] in ("success", "failure"):
             try:
                 self.check_health()
             except _Abort as ab:
-                row.update(outcome=ab.outcome, warnings=ab.why, **{"class": None})
+                row.update(outcome=ab.outcome, warnings=ab.why, class_=None)
         row["n_contacts_end"] = self.hand_object_contacts()
         row["sim_time_s"] = float(self.d.time)
         row["steps"] = int(self.steps)
         if self.warn:
             row["warnings"] = ";".join(filter(None, [row["warnings"], *self.warn]))
-        return row
+        return TrialResult(**row)
 
 
-def run_trial(scene: Scene, grasp: Grasp, protocol, trial: int, seed: int, record: list | None = None) -> dict:
-    """Run one trial and return its row (keys :data:`TRIAL_COLUMNS`).
+def run_trial(scene: Scene, grasp: Grasp, protocol, trial: int, seed: int, record: list | None = None) -> TrialResult:
+    """Run one trial and return its record (:meth:`TrialResult.to_dict` is the row, keys
+    :data:`TRIAL_COLUMNS`).
 
     Args:
         scene: compiled scene of the grasp's hand and object.
@@ -365,9 +360,10 @@ def run_trial(scene: Scene, grasp: Grasp, protocol, trial: int, seed: int, recor
             lower limits (ratchet) and the table's contype. Empty for infeasible trials.
 
     Returns:
-        outcome in :data:`OUTCOMES`; class A-E for Morales (None otherwise); displacement [m]
-        and rotation [rad] of the object in the hand during the shake; contacts after closing
-        and at the end; drop time [s] (NaN if held); noise drawn; warnings.
+        :class:`TrialResult`: outcome in :data:`OUTCOMES`; class A-E for Morales (None
+        otherwise); displacement [m] and rotation [rad] of the object in the hand during the
+        shake; contacts after closing and at the end; drop time [s] (NaN if held); noise drawn;
+        warnings.
     """
     r = _Runner(scene, protocol)
     r.log = record
