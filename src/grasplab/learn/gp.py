@@ -32,6 +32,7 @@ from grasplab.learn.gp_inference import (
     se_kernel,
 )
 from grasplab.learn.likelihoods import LIKELIHOODS
+from grasplab.util import check_fraction
 
 #: Box for the optimiser in log space (ℓ and σ_f from e^-7 ≈ 1e-3 to e^7 ≈ 1e3) and for the
 #: constant mean; keeps a flat likelihood from sending a hyperparameter to infinity.
@@ -57,6 +58,13 @@ def _blas_threads(n_rows: int):
 class _GPBase:
     """Shared state and hyperparameter fitting of the GP classifiers (a mixin: it comes before
     ``ClassifierMixin`` so that its tags refine the classifier tags)."""
+
+    def _set_params(self, params: dict) -> None:
+        """Store ``__init__``'s arguments as given, under their own names (scikit-learn's contract:
+        no logic in ``__init__``; ``get_params`` reads the names from each class's signature)."""
+        for name, value in params.items():
+            if name != "self":
+                setattr(self, name, value)
 
     def _check_params(self, n_features: int) -> None:
         if self.inference not in INFERENCES:
@@ -259,33 +267,9 @@ class GPClassifier(_GPBase, ClassifierMixin, BaseEstimator):
         y_train_: (n,) the training labels as given (``X_train_``'s rows).
     """
 
-    def __init__(
-        self,
-        inference="ep",
-        likelihood="probit",
-        length_scale=None,
-        signal_std=None,
-        mean=None,
-        optimize=True,
-        fit_mean=True,
-        random_state=None,
-        ard=True,
-        n_restarts=0,
-        max_iter=200,
-        tol=1e-7,
-    ):
-        self.inference = inference
-        self.likelihood = likelihood
-        self.length_scale = length_scale
-        self.signal_std = signal_std
-        self.mean = mean
-        self.optimize = optimize
-        self.fit_mean = fit_mean
-        self.random_state = random_state
-        self.ard = ard
-        self.n_restarts = n_restarts
-        self.max_iter = max_iter
-        self.tol = tol
+    def __init__(self, inference="ep", likelihood="probit", length_scale=None, signal_std=None, mean=None,
+                 optimize=True, fit_mean=True, random_state=None, ard=True, n_restarts=0, max_iter=200, tol=1e-7):
+        self._set_params(locals())
 
     def fit(self, X, y):
         """Fit the GP to binary labels.
@@ -361,33 +345,9 @@ class BinomialGPClassifier(_GPBase, ClassifierMixin, BaseEstimator):
 
     inference = "laplace"
 
-    def __init__(
-        self,
-        threshold=0.8,
-        likelihood="logit",
-        length_scale=None,
-        signal_std=None,
-        mean=None,
-        optimize=True,
-        fit_mean=True,
-        random_state=None,
-        ard=True,
-        n_restarts=0,
-        max_iter=200,
-        tol=1e-7,
-    ):
-        self.threshold = threshold
-        self.likelihood = likelihood
-        self.length_scale = length_scale
-        self.signal_std = signal_std
-        self.mean = mean
-        self.optimize = optimize
-        self.fit_mean = fit_mean
-        self.random_state = random_state
-        self.ard = ard
-        self.n_restarts = n_restarts
-        self.max_iter = max_iter
-        self.tol = tol
+    def __init__(self, threshold=0.8, likelihood="logit", length_scale=None, signal_std=None, mean=None,
+                 optimize=True, fit_mean=True, random_state=None, ard=True, n_restarts=0, max_iter=200, tol=1e-7):
+        self._set_params(locals())
 
     def fit(self, X, successes, trials=None):
         """Fit to successes out of trials.
@@ -400,8 +360,7 @@ class BinomialGPClassifier(_GPBase, ClassifierMixin, BaseEstimator):
         Returns:
             self.
         """
-        if not 0.0 < float(self.threshold) < 1.0:
-            raise LearnError(f"threshold must lie strictly between 0 and 1, got {self.threshold}")
+        check_fraction(self.threshold, "BinomialGPClassifier.threshold", error=LearnError)
         X, k = validate_data(self, X, successes, dtype=np.float64, y_numeric=True)
         m = np.ones_like(k) if trials is None else np.broadcast_to(np.asarray(trials, dtype=float), k.shape).copy()
         bad = (m < 1) | (k < 0) | (k > m) | (k != np.round(k)) | (m != np.round(m))

@@ -16,6 +16,7 @@ coefficients are GPML's published ones, so that the predictions equal the refere
 """
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from scipy.special import expit, gammaln, log_ndtr, ndtri
@@ -41,14 +42,13 @@ def _log_binom(k: np.ndarray, m: np.ndarray) -> np.ndarray:
     return gammaln(m + 1.0) - gammaln(k + 1.0) - gammaln(m - k + 1.0)
 
 
-@dataclass(frozen=True)
-class Probit:
-    """Cumulative-Gaussian likelihood p(y | f) = Φ(y f) (GPML ``likErf``)."""
+class Likelihood(Protocol):
+    """What the inference methods ask of a likelihood, vectorised over n sites."""
 
-    name: str = "probit"
+    name: str
 
     def log_lik(self, f: np.ndarray, k: np.ndarray, m: np.ndarray):
-        """log p(k of m | f) = log C(m, k) + k log Φ(f) + (m − k) log Φ(−f), with derivatives.
+        """log p(k of m | f) = log C(m, k) + k log p(+1 | f) + (m − k) log p(−1 | f), with derivatives.
 
         Args:
             f: (n,) latent values.
@@ -56,8 +56,27 @@ class Probit:
             m: (n,) trials (1 for a binary label).
 
         Returns:
-            (lp, d1, d2, d3): each (n,); lp summed over the two outcome terms.
+            (lp, d1, d2, d3): each (n,), the log-likelihood and its first three f-derivatives.
         """
+
+    def ep_moments(self, y: np.ndarray, mu: np.ndarray, s2: np.ndarray):
+        """(log Z, d log Z / d mu, d² log Z / d mu²), each (n,), of Z = ∫ p(y | f) N(f | mu, s2) df, y = ±1."""
+
+    def predict(self, mu: np.ndarray, s2: np.ndarray) -> np.ndarray:
+        """(n,) p(y = +1) = ∫ p(+1 | f) N(f | mu, s2) df."""
+
+    def link(self, p: float) -> float:
+        """The latent value whose likelihood of success is p."""
+
+
+@dataclass(frozen=True)
+class Probit:
+    """Cumulative-Gaussian likelihood p(y | f) = Φ(y f) (GPML ``likErf``)."""
+
+    name: str = "probit"
+
+    def log_lik(self, f: np.ndarray, k: np.ndarray, m: np.ndarray):
+        """``Likelihood.log_lik`` with p(±1 | f) = Φ(±f), through the inverse Mills ratio."""
         lp = _log_binom(k, m)
         d1 = np.zeros_like(f)
         d2 = np.zeros_like(f)
@@ -101,16 +120,7 @@ class Logit:
     name: str = "logit"
 
     def log_lik(self, f: np.ndarray, k: np.ndarray, m: np.ndarray):
-        """log p(k of m | f) = log C(m, k) + k log σ(f) + (m − k) log σ(−f), with derivatives.
-
-        Args:
-            f: (n,) latent values.
-            k: (n,) successes, 0 ≤ k ≤ m.
-            m: (n,) trials (1 for a binary label).
-
-        Returns:
-            (lp, d1, d2, d3): each (n,).
-        """
+        """``Likelihood.log_lik`` with p(±1 | f) = σ(±f): derivatives k − m p, −m p q, −m p q (1 − 2p)."""
         p = _sigmoid(f)
         lp = _log_binom(k, m) + k * _log_sigmoid(f) + (m - k) * _log_sigmoid(-f)
         pq = p * (1.0 - p)
@@ -155,4 +165,4 @@ class Logit:
         return float(np.log(p / (1.0 - p)))
 
 
-LIKELIHOODS = {"probit": Probit(), "logit": Logit()}
+LIKELIHOODS: dict[str, Likelihood] = {"probit": Probit(), "logit": Logit()}

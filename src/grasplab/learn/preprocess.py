@@ -14,6 +14,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from grasplab.errors import LearnError
 from grasplab.learn.screening import LearnInputError, t_tests
+from grasplab.util import check_count, check_real
 
 
 class ZScore(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
@@ -112,18 +113,10 @@ class TTestSelector(SelectorMixin, BaseEstimator):
         self.min_features = min_features
 
     def _check_params(self) -> None:
-        if isinstance(self.alpha, bool) or not isinstance(self.alpha, (int, float, np.floating)) or not (
-            0.0 <= float(self.alpha) <= 1.0
-        ):
-            raise LearnError(f"TTestSelector: alpha must be a number in [0, 1], got {self.alpha!r}")
+        check_real(self.alpha, "TTestSelector.alpha", low=0.0, high=1.0, error=LearnError)
         if not isinstance(self.welch, (bool, np.bool_)):
-            raise LearnError(f"TTestSelector: welch must be True or False, got {self.welch!r}")
-        if (
-            isinstance(self.min_features, bool)
-            or not isinstance(self.min_features, (int, np.integer))
-            or self.min_features < 1
-        ):
-            raise LearnError(f"TTestSelector: min_features must be an integer >= 1, got {self.min_features!r}")
+            raise LearnError(f"TTestSelector.welch must be True or False, got {self.welch!r}")
+        check_count(self.min_features, "TTestSelector.min_features", 1, error=LearnError)
 
     def fit(self, X, y):
         """Run the t-tests on the training rows and choose the columns.

@@ -28,6 +28,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from grasplab.errors import LearnError
 from grasplab.learn.screening import LearnInputError
+from grasplab.util import check_count
 
 DIRECTIONS: tuple[str, ...] = ("larger", "smaller", "mid")
 """The learned directions, in the order that breaks ties of training AUC."""
@@ -228,8 +229,7 @@ class ThresholdClassifier(ClassifierMixin, BaseEstimator):
                 f"ThresholdClassifier: direction must be one of auto, larger, smaller, mid; got {self.direction!r}"
             )
         X, y = validate_data(self, X, y, dtype=np.float64)
-        if isinstance(self.feature, bool) or not isinstance(self.feature, (int, np.integer)) or self.feature < 0:
-            raise LearnError(f"ThresholdClassifier: feature must be a column index >= 0, got {self.feature!r}")
+        check_count(self.feature, "ThresholdClassifier.feature (a column index)", 0, error=LearnError)
         if self.feature >= X.shape[1]:
             raise LearnInputError(
                 f"ThresholdClassifier: feature={self.feature} is not a column of X "
