@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from grasplab.errors import SearchError
+from grasplab.util import check_count
 
 __all__ = ["Algorithm1"]
 
@@ -31,10 +32,10 @@ class Algorithm1:
     name = "alg1"
 
     def __init__(self, dim: int, n_children: int = 20, n_keep: int = 4):
-        for k, v in (("dim", dim), ("n_children", n_children), ("n_keep", n_keep)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise SearchError(f"Algorithm1.{k} must be an integer >= 1, got {v!r}")
-        self.dim, self.n_children, self.n_keep = int(dim), int(n_children), int(n_keep)
+        self.dim, self.n_children, self.n_keep = (
+            check_count(v, f"Algorithm1.{k}", 1, error=SearchError)
+            for k, v in (("dim", dim), ("n_children", n_children), ("n_keep", n_keep))
+        )
         self.parents = np.zeros((1, self.dim))  # the seed
 
     def ask(self, rng: np.random.Generator) -> np.ndarray:

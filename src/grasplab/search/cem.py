@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from grasplab.errors import SearchError
+from grasplab.util import check_count, check_real
 
 __all__ = ["CrossEntropy"]
 
@@ -31,19 +32,14 @@ class CrossEntropy:
 
     def __init__(self, dim: int, popsize: int = 20, elite_frac: float = 0.25, smoothing: float = 0.7,
                  min_std: float = 0.1):
-        if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim < 1:
-            raise SearchError(f"CrossEntropy.dim must be an integer >= 1, got {dim!r}")
-        if isinstance(popsize, bool) or not isinstance(popsize, (int, np.integer)) or popsize < 2:
-            raise SearchError(f"CrossEntropy.popsize must be an integer >= 2, got {popsize!r}")
-        if not 0.0 < elite_frac <= 1.0:
-            raise SearchError(f"CrossEntropy.elite_frac must lie in (0, 1], got {elite_frac!r}")
-        if not 0.0 < smoothing <= 1.0:
-            raise SearchError(f"CrossEntropy.smoothing must lie in (0, 1], got {smoothing!r}")
-        if not (np.isfinite(min_std) and min_std > 0):
-            raise SearchError(f"CrossEntropy.min_std must be > 0, got {min_std!r}")
-        self.dim, self.popsize = int(dim), int(popsize)
+        self.dim = check_count(dim, "CrossEntropy.dim", 1, error=SearchError)
+        self.popsize = check_count(popsize, "CrossEntropy.popsize", 2, error=SearchError)
+        elite_frac = check_real(elite_frac, "CrossEntropy.elite_frac", low=0.0, high=1.0, closed="right",
+                                error=SearchError)
         self.n_elite = max(1, int(round(elite_frac * self.popsize)))
-        self.alpha, self.min_std = float(smoothing), float(min_std)
+        self.alpha = check_real(smoothing, "CrossEntropy.smoothing", low=0.0, high=1.0, closed="right",
+                                error=SearchError)
+        self.min_std = check_real(min_std, "CrossEntropy.min_std", low=0.0, closed="neither", error=SearchError)
         self.mean = np.zeros(self.dim)
         self.std = np.ones(self.dim)
 

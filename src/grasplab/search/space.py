@@ -23,6 +23,7 @@ import numpy as np
 from grasplab.errors import SearchError
 from grasplab.hands import Grasp
 from grasplab.metrics import perturb_pose
+from grasplab.util import check_real
 
 __all__ = ["Perturbation"]
 
@@ -49,9 +50,7 @@ class Perturbation:
 
     def __post_init__(self):
         for k in ("sigma_position", "sigma_orientation", "sigma_spread"):
-            v = getattr(self, k)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not (np.isfinite(v) and v > 0):
-                raise SearchError(f"Perturbation.{k} must be a finite number > 0, got {v!r}")
+            check_real(getattr(self, k), f"Perturbation.{k}", low=0.0, closed="neither", error=SearchError)
         if self.spread_range is not None:
             try:
                 lo, hi = (float(x) for x in self.spread_range)

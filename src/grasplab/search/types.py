@@ -15,18 +15,13 @@ import numpy as np
 
 from grasplab.errors import SearchError
 from grasplab.hands import Grasp
+from grasplab.util import check_count, check_real, readonly
 
 __all__ = ["Evaluation", "Evaluator", "Objective", "SearchSettings", "SearchStep", "SearchResult", "STOP_REASONS"]
 
 STOP_REASONS = ("target", "no improvement", "budget")
 """Why a search stopped: the best grasp's P(good) reached the target; the best objective did not
 improve over the last ``patience`` candidate evaluations; the evaluation budget is spent."""
-
-
-def _ro(a, dtype=float) -> np.ndarray:
-    a = np.array(a, dtype=dtype)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -51,12 +46,12 @@ class Evaluation:
     embedding: np.ndarray | None = None
 
     def __post_init__(self):
-        v = _ro(self.valid, bool)
+        v = readonly(self.valid, bool)
         if v.ndim != 1:
             raise SearchError(f"Evaluation.valid must be (n,), got shape {v.shape}")
         n = v.shape[0]
         for k in ("prob", "mean", "var"):
-            a = _ro(getattr(self, k))
+            a = readonly(getattr(self, k))
             if a.shape != (n,):
                 raise SearchError(f"Evaluation.{k} must have shape ({n},), got {a.shape}")
             if not np.isfinite(a[v]).all():
@@ -70,7 +65,7 @@ class Evaluation:
         if len(reason) != n:
             raise SearchError(f"Evaluation.reason must hold {n} strings, got {len(reason)}")
         if self.embedding is not None:
-            e = _ro(self.embedding)
+            e = readonly(self.embedding)
             if e.ndim != 2 or e.shape[0] != n:
                 raise SearchError(f"Evaluation.embedding must be (n, k) with n = {n}, got {e.shape}")
             object.__setattr__(self, "embedding", e)
@@ -107,8 +102,7 @@ class Objective:
     def __post_init__(self):
         if self.kind not in ("mean", "lcb"):
             raise SearchError(f"objective must be 'mean' or 'lcb', got {self.kind!r}")
-        if isinstance(self.k, bool) or not (np.isfinite(self.k) and self.k >= 0):
-            raise SearchError(f"objective k must be a finite number >= 0, got {self.k!r}")
+        check_real(self.k, "objective k", low=0.0, error=SearchError)
 
     def value(self, ev: Evaluation) -> np.ndarray:
         """(n,) objective of each candidate; -inf where not valid."""
@@ -140,14 +134,10 @@ class SearchSettings:
     objective: Objective = field(default_factory=Objective)
 
     def __post_init__(self):
-        if not (isinstance(self.target, (int, float)) and 0.0 < self.target <= 1.0):
-            raise SearchError(f"target must be a probability in (0, 1], got {self.target!r}")
-        for k, lo in (("budget", 1), ("patience", 1)):
-            v = getattr(self, k)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-                raise SearchError(f"{k} must be an integer >= {lo}, got {v!r}")
-        if not (np.isfinite(self.min_improvement) and self.min_improvement >= 0):
-            raise SearchError(f"min_improvement must be >= 0, got {self.min_improvement!r}")
+        check_real(self.target, "target", low=0.0, high=1.0, closed="right", error=SearchError)
+        check_count(self.budget, "budget", 1, error=SearchError)
+        check_count(self.patience, "patience", 1, error=SearchError)
+        check_real(self.min_improvement, "min_improvement", low=0.0, error=SearchError)
         if not isinstance(self.objective, Objective):
             raise SearchError(f"objective must be an Objective, got {type(self.objective).__name__}")
 
