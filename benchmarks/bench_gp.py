@@ -21,28 +21,22 @@ threadpool_limits(1). When a probe (one cold evaluation) says a full fit (~60 ev
 would exceed --budget seconds, the fit is capped at max_iter L-BFGS-B iterations so that it
 fits the budget; such rows are marked "capped" and their per-evaluation time is the figure.
 
-Profile: cProfile of one Laplace-logit and one EP-probit fit on the first split's 418 training
-rows, with the cumulative time of the primitives (Cholesky, potri, triangular solves, kernel,
-likelihood) and a micro-timing of each primitive at n = 418.
+Where the time of one fit goes: benchmarks/bench_gp_profile.py.
 
-    .venv/bin/python benchmarks/bench_gp.py --quick                  # smoke run (10 repeats)
-    .venv/bin/python benchmarks/bench_gp.py --figure a --sklearn-repeats 30 --out a.json
+    .venv/bin/python benchmarks/bench_gp.py --quick     # 4 splits, sizes 300 and 500
+    .venv/bin/python benchmarks/bench_gp.py --figure a --repeats 100 --sklearn-repeats 20 --paired 20
     .venv/bin/python benchmarks/bench_gp.py --figure b --budget 60 --out b.json
-    .venv/bin/python benchmarks/bench_gp.py --figure profile
 
-Prints a summary and BENCHMARKS.md rows (figure | value | command | machine | date).
+Prints a summary and BENCHMARKS.md rows (figure | value | ratio | command | date | machine).
 """
 
 from __future__ import annotations
 
 import argparse
-import cProfile
 import datetime as dt
-import io
 import json
 import os
 import platform
-import pstats
 import sys
 import time
 import warnings
@@ -66,26 +60,17 @@ from grasplab.learn.preprocess import ZScore  # noqa: E402
 from grasplab.learn.screening import t_tests  # noqa: E402
 from grasplab.metrics.names import METRIC_NAMES  # noqa: E402
 
+from _timing import cpu_model, machine, today  # noqa: E402
+from _timing import load_average as load  # noqa: E402
+
 GOOD_RATE = 0.8
 N_FEATURES = 9
 FIG_B_SIZES = (500, 1000, 2000, 4000)
 EXPECTED_EVALS = 60  # a full fit at n = 418 takes 50-55 evaluations
+QUICK = {"repeats": 4, "sizes": [300, 500]}
 
 
 # ----------------------------------------------------------------------------- environment
-
-
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            return next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), platform.processor())
-    except OSError:
-        return platform.processor()
-
-
-def load() -> list[float]:
-    """The 1-, 5- and 15-minute load averages."""
-    return [round(v, 2) for v in os.getloadavg()] if hasattr(os, "getloadavg") else [float("nan")] * 3
 
 
 def environment() -> dict:
@@ -97,7 +82,7 @@ def environment() -> dict:
         for info in threadpool_info()
     ]
     return {
-        "cpu": _cpu_model(),
+        "cpu": cpu_model(),
         "cores": os.cpu_count(),
         "python": platform.python_version(),
         "numpy": np.__version__,
@@ -108,8 +93,8 @@ def environment() -> dict:
     }
 
 
-def machine(load_avg: list[float]) -> str:
-    return f"{os.cpu_count()} shared cores ({_cpu_model()}), load {load_avg[0]:.1f}/{load_avg[1]:.1f}/{load_avg[2]:.1f}"
+def machine_at(load_avg: list[float]) -> str:
+    return f"{machine()}, load {load_avg[0]:.1f}/{load_avg[1]:.1f}/{load_avg[2]:.1f}"
 
 
 # ----------------------------------------------------------------------------- data
@@ -185,7 +170,7 @@ def _holdout(label, factory, X, y, splits, n_jobs, blas_threads, total_splits):
 
 def figure_a(args) -> dict:
     X, y, names = grasp_table()
-    repeats = 10 if args.quick else args.repeats
+    repeats = args.repeats
     sk_repeats = min(repeats, args.sklearn_repeats or repeats)
     ep_repeats = min(repeats, args.ep_repeats or repeats)
     splits = stratified_splits(y, repeats, 0.2, 0)
@@ -292,7 +277,7 @@ def _fit_once(n, inference, threads, budget):
 
 
 def figure_b(args) -> dict:
-    sizes = (500, 1000) if args.quick else tuple(args.sizes)
+    sizes = tuple(args.sizes)
     print(f"Figure B: single fits, sizes {sizes}, budget {args.budget:.0f} s per fit (1 BLAS thread), "
           f"{args.budget_default:.0f} s (default threads, sizes {args.default_threads_sizes})", flush=True)
     rows = []
@@ -305,139 +290,29 @@ def figure_b(args) -> dict:
     return {"sizes": list(sizes), "budget_s": args.budget, "runs": rows}
 
 
-# ----------------------------------------------------------------------------- profile
-
-
-def _primitive_timings(U, K, sw, reps=20):
-    """Seconds per call of each primitive at this n (1 BLAS thread is set by the caller), as the
-    optimiser calls them: into a reusable workspace."""
-    from scipy.linalg import solve_triangular
-
-    from grasplab.learn import gp_inference as gi
-
-    n = K.shape[0]
-    ws = gi.Workspace(n)
-    L = gi._factor(sw, K, ws.L)
-    v = np.random.default_rng(0).standard_normal(n)
-    M = np.outer(v, v) - np.eye(n)
-    cases = {
-        "_factor (B = I + sw K sw, potrf in place)": lambda: gi._factor(sw, K, ws.L),
-        "_b_inverse (potri + symmetrise)": lambda: gi._b_inverse(L, ws),
-        "_b_inverse_diag (trtri + column norms)": lambda: gi._b_inverse_diag(L, ws),
-        "_solve_b (two trsv)": lambda: gi._solve_b(L, v),
-        "solve_triangular(L, n x n)": lambda: solve_triangular(L, sw[:, None] * K, lower=True, check_finite=False),
-        "K @ vector": lambda: K @ v,
-        "K @ (n x n) (gemm)": lambda: K @ M,
-        "se_kernel (into a buffer)": lambda: gi.se_kernel(U, U, 1.0, out=ws.T),
-        "kernel_traces": lambda: gi.kernel_traces(M, K, U),
-        "kernel_traces_outer": lambda: gi.kernel_traces_outer(v, K, U),
-        "kernel_matvecs": lambda: gi.kernel_matvecs(K, U, v),
-    }
-    out = {}
-    for name, fn in cases.items():
-        fn()
-        t0 = time.perf_counter()
-        for _ in range(reps):
-            fn()
-        out[name] = (time.perf_counter() - t0) / reps
-    return out
-
-
-# cProfile sees LAPACK/BLAS calls (f2py objects) inside the gp_inference helpers that make
-# them, and ``@`` inside the function that uses it; group the helpers by what they do.
-GROUPS = {
-    "Cholesky (_factor: B and potrf)": ("_factor",),
-    "inverse (_b_inverse potri, _b_inverse_diag trtri, _z_matrix)": ("_b_inverse", "_z_matrix"),
-    "triangular solves (_solve_b, solve_triangular)": ("_solve_b", "solve_triangular"),
-    "kernel (se_kernel, kernel_traces, kernel_matvecs)": ("se_kernel", "kernel_traces", "kernel_matvecs"),
-    "likelihood (log_lik, ep_moments)": ("log_lik", "ep_moments", "_log_sigmoid", "_inv_mills", "log_ndtr", "logaddexp"),
-}
-
-
-def _profile_fit(model, X, y) -> dict:
-    prof = cProfile.Profile()
-    with threadpool_limits(1):
-        t0 = time.perf_counter()
-        prof.enable()
-        model.fit(X, y)
-        prof.disable()
-        wall = time.perf_counter() - t0
-    stats = pstats.Stats(prof)
-    rows = []
-    for (file, line, func), (cc, nc, tt, ct, _) in stats.stats.items():
-        rows.append({"func": f"{os.path.basename(file)}:{line}({func})", "ncalls": nc, "tottime": tt, "cumtime": ct})
-    total_tt = sum(r["tottime"] for r in rows)
-    grouped = {}
-    for gname, keys in GROUPS.items():
-        sel = [r for r in rows if any(k in r["func"] for k in keys)]
-        # tottime of the wrappers themselves plus the numpy/scipy helpers they call (cumtime of
-        # the outermost wrapper would double count nested ones, e.g. cholesky -> _cholesky).
-        grouped[gname] = sum(r["tottime"] for r in sel)
-    grouped["everything else (Newton/EP loop bodies incl. their @ matmuls, validation, L-BFGS-B)"] = total_tt - sum(
-        grouped.values()
-    )
-    s = io.StringIO()
-    pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(18)
-    return {"wall_s": wall, "n_evaluations": int(model._n_evaluations), "profiled_total_s": total_tt,
-            "groups_tottime_s": grouped, "top_tottime": s.getvalue(),
-            "calls": {r["func"]: r["ncalls"] for r in sorted(rows, key=lambda r: -r["tottime"])[:40]}}
-
-
-def figure_profile(args) -> dict:
-    from grasplab.learn.gp_inference import scaled_inputs, se_kernel
-
-    X, y, _ = grasp_table()
-    tr, _ = stratified_splits(y, 1, 0.2, 0)[0]
-    Z = ZScore().fit(X[tr]).transform(X[tr])
-    yt = y[tr]
-    print(f"Profile: one fit at n={Z.shape[0]}, 1 BLAS thread, load {load()[0]:.1f}", flush=True)
-    out = {}
-    for label, model in (("laplace-logit", GPClassifier(inference="laplace", likelihood="logit")),
-                         ("ep-probit", GPClassifier())):
-        res = _profile_fit(model, Z, yt)
-        with threadpool_limits(1):
-            t0 = time.perf_counter()
-            model.fit(Z, yt)
-            res["wall_unprofiled_s"] = time.perf_counter() - t0
-        res["iterations_final_posterior"] = int(model.posterior_.iterations)
-        out[label] = res
-        print(f"\n== {label}: {res['wall_unprofiled_s']:.3f} s unprofiled ({res['wall_s']:.3f} s under cProfile),"
-              f" {res['n_evaluations']} evaluations")
-        for g, v in res["groups_tottime_s"].items():
-            print(f"   {v:7.3f} s  {100 * v / res['profiled_total_s']:5.1f} %  {g}")
-        print(res["top_tottime"])
-    m = out["laplace-logit"]
-    fitted = GPClassifier(inference="laplace", likelihood="logit").fit(Z, yt)
-    U = scaled_inputs(Z, fitted.length_scale_)
-    K = se_kernel(U, U, fitted.signal_std_**2)
-    with threadpool_limits(1):
-        prim1 = _primitive_timings(U, K, fitted.posterior_.sqrt_w)
-    with threadpool_limits(None):
-        prim_default = _primitive_timings(U, K, fitted.posterior_.sqrt_w, reps=5)
-    out["primitives_1thread_s"] = prim1
-    out["primitives_default_threads_s"] = prim_default
-    print(f"Primitive timings at n={Z.shape[0]} (ms per call; 1 BLAS thread | default threads):")
-    for k in prim1:
-        print(f"   {1e3 * prim1[k]:8.3f} | {1e3 * prim_default[k]:8.3f}  {k}")
-    del m
-    return out
-
-
 # ----------------------------------------------------------------------------- rows
 
 
 def bench_rows(result: dict, cmd: str) -> list[str]:
-    date = dt.date.today().isoformat()
+    """BENCHMARKS.md rows: figure | value | ratio | command | date | machine."""
+    date = today()
+
+    def line(figure, value, ratio, load_avg):
+        return f"| {figure} | {value} | {ratio} | `{cmd}` | {date} | {machine_at(load_avg)} |"
+
+    def target(ok):
+        return "met" if ok else "NOT met"
+
     rows = []
     inter = result.get("paired") or (result.get("a") or {}).get("interleaved")
     if inter:
-        rows.append(
-            f"| GP hold-out fit + predict, 522 rows x 9 metrics, ours Laplace-logit vs sklearn GPC (1 start), "
-            f"interleaved split by split on {inter['splits']} splits, 1 process, 1 BLAS thread | ours "
-            f"{sum(inter['ours_s']):.1f} s, sklearn {sum(inter['sklearn_s']):.1f} s: speed-up {inter['ratio_of_sums']:.2f}x "
-            f"(median per split {inter['median_ratio']:.2f}x; target ≥ 10x {'met' if inter['ratio_of_sums'] >= 10 else 'NOT met'}) "
-            f"| `{cmd}` | {machine(inter['load_before'])} | {date} |"
-        )
+        rows.append(line(
+            f"GP hold-out fit + predict, 522 rows x 9 metrics, ours Laplace-logit interleaved split by split with "
+            f"sklearn GPC (1 start) on {inter['splits']} splits, 1 process, 1 BLAS thread",
+            f"ours {sum(inter['ours_s']):.1f} s",
+            f"**{inter['ratio_of_sums']:.2f}x** vs sklearn {sum(inter['sklearn_s']):.1f} s (median per split "
+            f"{inter['median_ratio']:.2f}x; target >= 10x {target(inter['ratio_of_sums'] >= 10)})",
+            inter["load_before"]))
     if "a" in result:
         a = result["a"]
         runs = a["runs"]
@@ -447,48 +322,45 @@ def bench_rows(result: dict, cmd: str) -> list[str]:
 
         for nj in (2, 1):
             o, s = get("ours Laplace-logit", nj), get("sklearn GPC (Laplace-logit)", nj)
-            ext = f" (extrapolated from {s['splits_run']} of the same splits)" if s["extrapolated"] else ""
-            mach = machine(o["load_before"]) + f" (sklearn run: load {s['load_before'][0]:.1f})"
-            rows.append(
-                f"| GP {a['repeats']}x 80/20 hold-out, 522 rows x 9 metrics, refit per split, n_jobs={nj}: ours "
-                f"Laplace-logit vs sklearn GPC (1 start) | ours {o['wall_s']:.1f} s (target ≤ 30 s "
-                f"{'met' if o['wall_s'] <= 30 else 'NOT met'}), sklearn {s['wall_s_for_all_splits']:.1f} s{ext}; "
-                f"speed-up {s['per_split_s'] / o['per_split_s']:.2f}x (target ≥ 10x "
-                f"{'met' if s['per_split_s'] / o['per_split_s'] >= 10 else 'NOT met'}); AUC ours "
-                f"{o['auc_mean']:.4f} ± {o['auc_se']:.4f}, sklearn {s['auc_mean']:.4f} ± {s['auc_se']:.4f} | `{cmd}` | {mach} | {date} |"
-            )
+            ext = f", extrapolated from {s['splits_run']} of the same splits" if s["extrapolated"] else ""
+            speed = s["per_split_s"] / o["per_split_s"]
+            rows.append(line(
+                f"GP {a['repeats']}x 80/20 hold-out, 522 rows x 9 metrics, refit per split, n_jobs={nj} each: ours "
+                f"Laplace-logit",
+                f"**{o['wall_s']:.1f} s** (target <= 30 s {target(o['wall_s'] <= 30)}); AUC {o['auc_mean']:.4f} ± "
+                f"{o['auc_se']:.4f}",
+                f"**{speed:.2f}x** vs sklearn GPC {s['wall_s_for_all_splits']:.1f} s{ext} (target >= 10x "
+                f"{target(speed >= 10)}); its AUC {s['auc_mean']:.4f} ± {s['auc_se']:.4f}",
+                o["load_before"]))
         p = a["auc_paired"]
-        rows.append(
-            f"| GP hold-out AUC, ours Laplace-logit − sklearn GPC, paired on the {p['splits']} common splits "
-            f"| {p['diff_mean']:+.4f} ± {p['diff_se']:.4f} (target ≥ −0.01 "
-            f"{'met' if p['diff_mean'] >= -0.01 else 'NOT met'}) | `{cmd}` | {machine(runs[0]['load_before'])} | {date} |"
-        )
+        rows.append(line(
+            f"GP hold-out AUC, ours Laplace-logit − sklearn GPC, paired on the {p['splits']} common splits",
+            f"{p['diff_mean']:+.4f} ± {p['diff_se']:.4f} (target >= −0.01 {target(p['diff_mean'] >= -0.01)})", "",
+            runs[0]["load_before"]))
         for r in runs:
             if r["model"].startswith("ours EP"):
                 ext = f" (extrapolated from {r['splits_run']} of the same splits)" if r["extrapolated"] else ""
-                rows.append(
-                    f"| GP {a['repeats']}x 80/20 hold-out, ours EP-probit (default model), n_jobs={r['n_jobs']} "
-                    f"| {r['wall_s_for_all_splits']:.1f} s{ext}; AUC {r['auc_mean']:.4f} ± {r['auc_se']:.4f} | `{cmd}` | "
-                    f"{machine(r['load_before'])} | {date} |"
-                )
+                rows.append(line(
+                    f"GP {a['repeats']}x 80/20 hold-out, ours EP-probit (default model), n_jobs={r['n_jobs']}",
+                    f"{r['wall_s_for_all_splits']:.1f} s{ext}; AUC {r['auc_mean']:.4f} ± {r['auc_se']:.4f}", "",
+                    r["load_before"]))
     if "b" in result:
         for r in result["b"]["runs"]:
             cap = f", CAPPED at max_iter={r['max_iter']} (full fit would exceed the budget)" if r["capped"] else ""
-            rows.append(
-                f"| GP single fit, n={r['n']}, 9 features, {r['inference']}-probit, BLAS threads "
-                f"{r['blas_threads']} | {r['fit_s']:.2f} s, {r['n_evaluations']} evaluations, "
-                f"{r['s_per_eval']:.3f} s/evaluation{cap} | `{cmd}` | {machine(r['load_before'])} | {date} |"
-            )
+            rows.append(line(
+                f"GP single fit, n={r['n']}, 9 features, {r['inference']}-probit, BLAS threads {r['blas_threads']}",
+                f"{r['fit_s']:.2f} s, {r['n_evaluations']} evaluations, {r['s_per_eval']:.3f} s/evaluation{cap}", "",
+                r["load_before"]))
     return rows
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--figure", choices=("a", "b", "paired", "profile", "all"), default="all")
+    ap.add_argument("--figure", choices=("a", "b", "paired", "all"), default="all")
     ap.add_argument("--repeats", type=int, default=100, help="hold-out splits for Figure A")
     ap.add_argument("--sklearn-repeats", type=int, default=None,
                     help="time scikit-learn on the first k of the same splits and extrapolate per split")
-    ap.add_argument("--quick", action="store_true", help="smoke run: 10 splits, sizes 500 and 1000")
+    ap.add_argument("--quick", action="store_true", help=f"small sizes to check the script runs: {QUICK}")
     ap.add_argument("--blas-threads", type=int, default=1,
                     help="BLAS threads for the n_jobs=1 runs of Figure A (0 = library default)")
     ap.add_argument("--paired", type=int, default=0,
@@ -505,6 +377,9 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="write all results as JSON here")
     args = ap.parse_args()
     cmd = ".venv/bin/python " + " ".join(["benchmarks/bench_gp.py"] + sys.argv[1:])
+    if args.quick:
+        args.repeats, args.sizes, args.default_threads_sizes = QUICK["repeats"], QUICK["sizes"], QUICK["sizes"][:1]
+        args.paired = min(args.paired, QUICK["repeats"])
 
     result = {"format_version": 1, "command": cmd, "date": dt.datetime.now().isoformat(timespec="seconds"),
               "environment": environment()}
@@ -517,8 +392,6 @@ def main() -> None:
         result["paired"] = _interleaved(X, y, stratified_splits(y, args.paired or 20, 0.2, 0), args.blas_threads)
     if args.figure in ("b", "all"):
         result["b"] = figure_b(args)
-    if args.figure in ("profile", "all"):
-        result["profile"] = figure_profile(args)
     result["load_at_end"] = load()
     print("\nBENCHMARKS.md rows:")
     for row in bench_rows(result, cmd):

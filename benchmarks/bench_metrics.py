@@ -1,4 +1,4 @@
-"""Throughput of the twelve metrics from given contacts (issue 4 §5: target >= 1,000 grasps/s).
+"""Throughput of the twelve metrics from given contacts (target >= 1,000 grasps/s).
 
 Synthetic BarrettHand-like grasps (grasplab.metrics.examples) in four contact patterns: on a box,
 3 fingertip contacts (precision), + palm (4), 2 links per finger + palm (7); and 3 fingertip
@@ -6,30 +6,27 @@ contacts on the side of a soda-can-sized cylinder (normals not parallel, the clo
 three-contact hull applies; on the box the thumb and fingers have parallel normals and qhull is
 used). For each pattern, in one process and alternating run by run (the machine is shared):
 
-* all twelve metrics via compute_metrics_batch, now ("after") and with the closed-form
-  three-contact hull switched off ("before": every hull through qhull, as before the change),
+* all twelve metrics via compute_metrics_batch, as shipped and with the closed-form
+  three-contact hull switched off in this process ("qhull only": every hull through qhull),
   with the time split between the wrench hull and the rest;
 * the wrench hull alone on the same wrench sets: grasplab's dispatcher one grasp at a time and
-  ``wrench_space_batch`` on chunks of 64 (what compute_metrics_batch does); qhull with the tiny
-  fixed joggle and ``Qt`` (the previous code); qhull with scipy's default options for 6-D
-  (``Qx``, exact pre-merges, no joggle; epsilon from the facet offsets: GraspIt!'s computation);
-  and a Dex-Net-style epsilon (the same hull, then the minimum-norm point of every facet by a
-  non-negative least-squares QP, as Dex-Net's ``ferrari_canny_L1`` does with cvxopt), on a few
-  grasps only because it is slow;
+  ``wrench_space_batch`` on chunks of 64 (what compute_metrics_batch does); qhull with a tiny
+  fixed joggle and ``Qt`` (``wrench._hull_quality``, the path of four or more contacts); qhull
+  with scipy's default options for 6-D (``Qx``, exact pre-merges, no joggle; epsilon from the
+  facet offsets: GraspIt!'s computation); and a Dex-Net-style epsilon (the same hull, then the
+  minimum-norm point of every facet by a non-negative least-squares QP, as Dex-Net's
+  ``ferrari_canny_L1`` does with cvxopt), on a few grasps only because it is slow;
 * agreement of epsilon and volume with the unjoggled ``Qx`` hull (the exact reference).
 
-    .venv/bin/python benchmarks/bench_metrics.py            # 1 process
-    .venv/bin/python benchmarks/bench_metrics.py --workers 2
+    .venv/bin/python benchmarks/bench_metrics.py --quick     # 40 grasps per pattern, one repeat
+    .venv/bin/python benchmarks/bench_metrics.py --grasps 300 --edges 8
 
-Prints one BENCHMARKS.md row per figure (figure | value | command | machine | date).
+Prints one BENCHMARKS.md row per figure (figure | value | ratio | command | date | machine).
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import os
-import platform
 import time
 
 import numpy as np
@@ -41,6 +38,8 @@ import grasplab.metrics.wrench as wrench_module
 from grasplab.metrics import GraspContacts, MetricsConfig, compute_metrics_batch
 from grasplab.metrics.examples import box_grasp, box_object, cylinder_object
 
+from _timing import best_of, clocked, load, row  # benchmarks/ (the script's folder) is on sys.path
+
 PATTERNS = {
     "3 contacts (box)": ("box", 1, False),
     "4 contacts (box)": ("box", 1, True),
@@ -48,19 +47,7 @@ PATTERNS = {
     "3 contacts (cylinder)": ("cylinder", 1, False),
 }
 CYL_RADIUS, CYL_HALF_HEIGHT = 0.033, 0.061
-
-
-def _machine() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            model = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), platform.processor())
-    except OSError:
-        model = platform.processor()
-    return f"{os.cpu_count()} shared cores ({model})"
-
-
-def _load() -> str:
-    return "1-min load %.1f" % os.getloadavg()[0]
+QUICK = {"grasps": 40, "repeats": 1, "dexnet": 2}
 
 
 def _cylinder_grasp(template: GraspContacts, rng: np.random.Generator) -> GraspContacts:
@@ -103,47 +90,40 @@ def _dexnet_epsilon(w: np.ndarray, hull: ConvexHull) -> float:
     return best if inside else 0.0
 
 
-def clocked(fn, clock: list[float]):
-    """``fn`` that adds the seconds of every call to ``clock[0]`` (to split a run's time by part)."""
-
-    def wrapper(*a, **k):
-        t = time.perf_counter()
-        try:
-            return fn(*a, **k)
-        finally:
-            clock[0] += time.perf_counter() - t
-
-    return wrapper
-
-
-def _time(fn, repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+def _wrench_sets(contacts, obj, cfg):
+    """Per grasp: (primitive wrenches, kept mask, kept wrenches, qhull tolerance)."""
+    sets = []
+    for g in contacts:
+        w, keep = wrench_module._primitive_wrenches(
+            g.points, g.normals, np.full(g.n_contacts, cfg.friction), np.broadcast_to(obj.center_of_mass, (g.n_contacts, 3)),
+            np.full(g.n_contacts, obj.max_radius), np.broadcast_to(g.points.mean(axis=0), (g.n_contacts, 3)), cfg.edges, False)
+        flat = w[keep]
+        sets.append((w, keep, flat, wrench_module.RELATIVE_TOLERANCE * float(np.max(np.linalg.norm(flat, axis=1)))))
+    return sets
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400, help="grasps per contact pattern")
     ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--repeats", type=int, default=3, help="best of this many timed runs (alternating before/after)")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="best of this many timed runs (alternating as shipped / qhull only)")
     ap.add_argument("--edges", type=int, default=8, help="friction-cone edges (default 8, as GraspIt!/Dex-Net)")
     ap.add_argument("--dexnet", type=int, default=5, help="grasps per pattern for the slow Dex-Net-style epsilon")
+    ap.add_argument("--quick", action="store_true", help=f"small sizes to check the script runs: {QUICK}")
     args = ap.parse_args()
+    if args.quick:
+        args.grasps, args.repeats, args.dexnet = QUICK["grasps"], QUICK["repeats"], QUICK["dexnet"]
+        cmd = f".venv/bin/python benchmarks/bench_metrics.py --quick --workers {args.workers} --edges {args.edges}"
+    else:
+        cmd = (f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} "
+               f"--edges {args.edges}")
 
     cfg = MetricsConfig(friction=0.5, edges=args.edges)
-    cmd = (f".venv/bin/python benchmarks/bench_metrics.py --grasps {args.grasps} --workers {args.workers} "
-           f"--edges {args.edges}")
-    date = dt.date.today().isoformat()
-    machine = _machine()
     objects = {"box": box_object((0.03, 0.04, 0.08)), "cylinder": cylinder_object(CYL_RADIUS, CYL_HALF_HEIGHT)}
     real_quality, real_closed = wrench_module._cones_quality, wrench_module.three_cone_quality
     real_batch, real_closed_batch = compute_module.wrench_space_batch, wrench_module.three_cone_quality_batch
     clock = [0.0]
-
     timed_batch = clocked(real_batch, clock)
 
     def no_closed_form(cones, tolerance):
@@ -151,22 +131,22 @@ def main() -> None:
         return nan, nan, np.zeros(cones.shape[0], dtype=bool)
 
     rows = []
-    print(f"# start: {_load()}")
+    print(f"# start: {load()}")
     for label, (kind, links, palm) in PATTERNS.items():
         obj = objects[kind]
         contacts, energy = _grasps(kind, links, palm, args.grasps)
         n = len(contacts)
         compute_metrics_batch(contacts[:20], obj, energy[:20], cfg)  # warm caches
 
-        # ---- all twelve metrics, before / after alternating
-        best = {"after": (np.inf, 0.0), "before": (np.inf, 0.0)}
+        # ---- all twelve metrics, as shipped / qhull only, alternating
+        best = {"shipped": (np.inf, 0.0), "qhull": (np.inf, 0.0)}
         tables = {}
-        # the closed form is switched off in this process only: with workers the "before" run
-        # would be the new code again, so it is measured with one process only
-        modes = ("after", "before") if args.workers == 1 else ("after",)
+        # the closed form is switched off in this process only: with workers the "qhull only"
+        # run would use the closed form again, so it is measured with one process only
+        modes = ("shipped", "qhull") if args.workers == 1 else ("shipped",)
         for _ in range(args.repeats):
             for mode in modes:
-                if mode == "before":
+                if mode == "qhull":
                     wrench_module.three_cone_quality = lambda *a, **k: None
                     wrench_module.three_cone_quality_batch = no_closed_form
                 compute_module.wrench_space_batch = timed_batch
@@ -184,38 +164,30 @@ def main() -> None:
         for t in tables.values():
             assert t.n_failed == 0 and np.isfinite(t.values).all()
         procs = f"{args.workers} process{'es' if args.workers > 1 else ''}"
-        ta, ha = best["after"]
-        rate_a = n / ta
-        verdict = "target 1,000 met" if rate_a >= 1000 else "target 1,000 NOT met"
-        value = f"{rate_a:,.0f} grasps/s ({verdict})"
+        figure = f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}"
+        ta, ha = best["shipped"]
+        value = f"{n / ta:,.0f} grasps/s ({'target 1,000 met' if n / ta >= 1000 else 'target 1,000 NOT met'})"
         if args.workers != 1:
-            value += f", pool start included; {_load()}"
-            rows.append((f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}", value))
-            print(f"# {label}: {n} grasps, {ta / n * 1e3:.3f} ms/grasp, {_load()}")
+            rows.append(row(figure, value + ", pool start included", "", cmd))
+            print(f"# {label}: {n} grasps, {ta / n * 1e3:.3f} ms/grasp, {load()}")
             continue
-        tb, hb = best["before"]
-        drift = np.nanmax(np.abs(tables["after"].values - tables["before"].values)
-                          / np.maximum(np.abs(tables["before"].values), 1e-300), axis=0)
-        value += (f", before {n / tb:,.0f} grasps/s: x{tb / ta:.2f}; {ta / n * 1e3:.2f} ms/grasp = wrench hull "
-                  f"{ha / n * 1e3:.2f} ms ({100 * ha / ta:.0f} %) + rest {(ta - ha) / n * 1e3:.2f} ms (before: hull "
-                  f"{hb / n * 1e3:.2f} ms); max relative change of epsilon {drift[9]:.1e}, wrench volume "
-                  f"{drift[10]:.1e}; {_load()}")
-        rows.append((f"12 metrics from given contacts, {label} x {args.edges} cone edges, {procs}", value))
-        print(f"# {label}: {n} grasps, after {ta / n * 1e3:.3f} ms/grasp, before {tb / n * 1e3:.3f} ms/grasp, "
-              f"force closure {np.mean(tables['after'].force_closure):.0%}, {_load()}")
+        tb, hb = best["qhull"]
+        drift = np.nanmax(np.abs(tables["shipped"].values - tables["qhull"].values)
+                          / np.maximum(np.abs(tables["qhull"].values), 1e-300), axis=0)
+        value += (f"; {ta / n * 1e3:.2f} ms/grasp = wrench hull {ha / n * 1e3:.2f} ms ({100 * ha / ta:.0f} %) + rest "
+                  f"{(ta - ha) / n * 1e3:.2f} ms; epsilon within {drift[9]:.1e}, wrench volume within {drift[10]:.1e} "
+                  f"of qhull only")
+        ratio = f"x{tb / ta:.2f} vs qhull only ({n / tb:,.0f} grasps/s, hull {hb / n * 1e3:.2f} ms)"
+        rows.append(row(figure, value, ratio, cmd))
+        print(f"# {label}: {n} grasps, as shipped {ta / n * 1e3:.3f} ms/grasp, qhull only {tb / n * 1e3:.3f} ms/grasp, "
+              f"force closure {np.mean(tables['shipped'].force_closure):.0%}, {load()}")
 
         # ---- the wrench hull alone, same wrench sets, four computations
-        sets = []
-        for g in contacts:
-            w, keep = wrench_module._primitive_wrenches(
-                g.points, g.normals, np.full(g.n_contacts, cfg.friction), np.broadcast_to(obj.center_of_mass, (g.n_contacts, 3)),
-                np.full(g.n_contacts, obj.max_radius), np.broadcast_to(g.points.mean(axis=0), (g.n_contacts, 3)), cfg.edges, False)
-            flat = w[keep]
-            sets.append((w, keep, flat, wrench_module.RELATIVE_TOLERANCE * float(np.max(np.linalg.norm(flat, axis=1)))))
+        sets = _wrench_sets(contacts, obj, cfg)
         res = {}
 
-        def run_new():
-            res["new"] = [real_quality(w, k)[:2] for w, k, _, _ in sets]
+        def run_one():
+            res["one"] = [real_quality(w, k)[:2] for w, k, _, _ in sets]
 
         counts = np.array([g.n_contacts for g in contacts])
         padded = np.zeros((2, n, counts.max(), 3))
@@ -228,16 +200,16 @@ def main() -> None:
                   for i in range(0, n, 64)]
             res["batch"] = [(e, v) for b in ws for e, v in zip(b.epsilon, b.volume)]
 
-        def run_old():
-            res["old"] = [wrench_module._hull_quality(f)[:2] for _, _, f, _ in sets]
+        def run_qt():
+            res["qt"] = [wrench_module._hull_quality(f)[:2] for _, _, f, _ in sets]
 
         def run_qx():
             res["qx"] = [_qhull_default(f, tol)[:2] for _, _, f, tol in sets]
 
-        times = {"new": np.inf, "batch": np.inf, "old": np.inf, "qx": np.inf}
+        times = {"one": np.inf, "batch": np.inf, "qt": np.inf, "qx": np.inf}
         for _ in range(args.repeats):
-            for key, fn in (("new", run_new), ("batch", run_batch), ("old", run_old), ("qx", run_qx)):
-                times[key] = min(times[key], _time(fn, 1))
+            for key, fn in (("one", run_one), ("batch", run_batch), ("qt", run_qt), ("qx", run_qx)):
+                times[key] = min(times[key], best_of(fn, 1))
         closed = sum(real_closed(w, tol) is not None for w, k, _, tol in sets if w.shape[0] == 3 and k.all())
         ref = np.array(res["qx"])
 
@@ -253,17 +225,18 @@ def main() -> None:
         t_dex = (time.perf_counter() - t) / k_dex
         dex_rel = np.max(np.abs(np.array(dex) - ref[:k_dex, 0]) / np.maximum(ref[:k_dex, 0], 1e-300))
         per = {k: v / n * 1e3 for k, v in times.items()}
-        rows.append((
+        rows.append(row(
             f"wrench hull alone (epsilon + volume), {label} x {args.edges} cone edges, 1 process",
-            f"grasplab one grasp at a time {per['new']:.3f} ms/grasp ({closed}/{n} by the closed form), batches of 64 "
-            f"(wrench_space_batch, as compute_metrics_batch) {per['batch']:.3f} ms; previous joggled qhull Qt "
-            f"{per['old']:.3f} ms (x{per['old'] / per['new']:.2f}); scipy-default qhull Qx, GraspIt!-style "
-            f"{per['qx']:.3f} ms (x{per['qx'] / per['new']:.2f}); Dex-Net-style per-facet QP {t_dex * 1e3:.0f} ms "
-            f"(x{t_dex * 1e3 / per['new']:.0f}, {k_dex} grasps, its epsilon within {dex_rel:.0e}). Agreement with "
-            f"unjoggled Qx: grasplab {agree('new')}; batches {agree('batch')}; previous {agree('old')}; {_load()}",
+            f"batches of 64 (wrench_space_batch) {per['batch']:.3f} ms/grasp, one grasp at a time {per['one']:.3f} ms "
+            f"({closed}/{n} by the closed form); agreement with unjoggled Qx: batches {agree('batch')}; one at a time "
+            f"{agree('one')}; joggled Qt {agree('qt')}",
+            f"one at a time vs joggled qhull Qt x{per['qt'] / per['one']:.2f} ({per['qt']:.3f} ms), vs scipy-default "
+            f"qhull Qx (GraspIt!-style) x{per['qx'] / per['one']:.2f} ({per['qx']:.3f} ms), vs Dex-Net-style per-facet "
+            f"QP x{t_dex * 1e3 / per['one']:.0f} ({t_dex * 1e3:.0f} ms, {k_dex} grasps, epsilon within {dex_rel:.0e})",
+            cmd,
         ))
-    for figure, value in rows:
-        print(f"| {figure} | {value} | `{cmd}` | {machine} | {date} |")
+    for line in rows:
+        print(line)
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from grasplab.experiments.reproduce import reproduce_goins
+from grasplab.experiments.goins.study import reproduce_goins
 
 TARGET_S = {"quick": 300, "full": 900}
 
@@ -24,6 +24,7 @@ TARGET_S = {"quick": 300, "full": 900}
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", choices=sorted(TARGET_S), default="quick")
+    ap.add_argument("--quick", action="store_const", dest="size", const="quick", help="the same as --size quick")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="run folder (must not hold a run); default a temporary one")

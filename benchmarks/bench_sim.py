@@ -1,7 +1,9 @@
 """Goins trials/s on the nine built-in objects, and the runner's overhead over raw MuJoCo.
 
-Run: .venv/bin/python benchmarks/bench_sim.py [--trials N] [--workers W] [--part throughput|study|overhead|all]
-     [--baseline-src DIR]
+    .venv/bin/python benchmarks/bench_sim.py --quick
+    .venv/bin/python benchmarks/bench_sim.py --part throughput --trials 10 --workers 2 [--baseline-rev REV]
+    .venv/bin/python benchmarks/bench_sim.py --part study
+    .venv/bin/python benchmarks/bench_sim.py --part overhead --rounds 4 [--baseline-rev REV]
 
 throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet shards)
     on 13 fixed grasps per object (side grasps from four sides at 30/50/70 % height,
@@ -11,15 +13,15 @@ throughput: ``simulate()`` end to end (worker pool start, scene builds, Parquet 
     the >= 50 trials/s target. Besides wall time, the CPU seconds of the run (parent and worker
     processes) are printed as CPU-ms per executed trial: on a shared machine the wall rate is
     the CPU the others leave us, the CPU per trial is what the code costs.
-    With ``--baseline-src DIR`` (the ``src`` folder of another checkout, e.g. made by
-    ``git archive <commit> src | tar -x -C /tmp/old``) every object is run twice, once with this
-    checkout and once with DIR first on ``PYTHONPATH``, each in a fresh subprocess, in
-    alternating order, and the ratios new/old of the rates and of CPU per trial are printed.
-study: the seed study's workload, the issue's "5,220 shake tests": Fig. 2's 522 grasps from the
-    sampler of ``grasplab reproduce goins`` (seed 0; all nine objects, each grasp's open hand
-    clear of the object) x 10 trials through ``simulate()``, and then the 13 fixed grasps again
-    in the same process, with the success share and the steps of held and of failed trials
-    (held trials cost most: they run the whole shake).
+    With ``--baseline-rev REV`` every object is run twice, with this checkout's library and
+    with revision REV's (a temporary git worktree), each in a fresh subprocess, in alternating
+    order, and the ratios of the rates and of CPU per trial are printed.
+study: the seed study's workload of 5,220 shake tests: Fig. 2's 522 grasps drawn by
+    ``grasplab.grasps.sample_grasps`` as the sample stage of ``grasplab reproduce goins`` draws
+    them (object i of the nine with seed 1000 i, Fig. 2's count per object) x 10 trials through
+    ``simulate()``, and then the 13 fixed grasps again in the same process, with the success
+    share and the steps of held and of failed trials (held trials cost most: they run the whole
+    shake).
 overhead: the same trials (a) through ``run_trial`` and (b) replayed from a recording of the
     same trial with bare ``mj_step`` calls (``grasplab.sim.replay``: same model, same start
     state, same controls, ratchet limits and table flag per chunk, same number of steps; the
@@ -31,29 +33,37 @@ overhead: the same trials (a) through ``run_trial`` and (b) replayed from a reco
     figure is the ratio of the per-trial CPU minima (the least disturbed of the 5 runs: on a
     shared machine, other processes on the sibling hyperthread and in the caches still inflate
     CPU time by several per cent, unevenly); the ratios of CPU sums, of wall sums and of
-    per-trial wall minima are printed beside it.
+    per-trial wall minima are printed beside it. With ``--baseline-rev REV`` the rounds
+    alternate between this checkout's library and REV's, each round in a fresh subprocess.
 The load average is printed with each figure, and the throughput part first measures how many
 cores' worth of CPU the worker processes actually get (the machine is shared).
 """
 
 import argparse
 import json
-import os
+from concurrent.futures import ProcessPoolExecutor
 import resource
 import shutil
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import pyarrow.parquet  # noqa: F401  imported once here, not inside the first timed run
 
-import grasplab
+from grasplab.data import PAPER_COUNTS
 from grasplab.geometry import BUILTIN_OBJECTS, builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle, quat_mul
-from grasplab.hands import Grasp, barrett_hand
-from grasplab.sim import GoinsProtocol, Scene, run_trial, simulate, trial_seed
+from grasplab.hands import Grasp, barrett_hand, read_grasps, write_grasps
+from grasplab.sim import GoinsProtocol, Scene, read_results, replay, run_trial, simulate, trial_seed
+
+from _baseline import SRC, add_baseline_argument, alternate, baseline_checkout, grasplab_location, run_in, short
+from _timing import load
+
+QUICK = {"objects": "soda_can,cracker_box", "trials": 2, "study_grasps": 18, "rounds": 1, "repeats": 2}
+# Fig. 2 names the remote control "remote" (grasplab.data.PAPER_COUNTS).
+PAPER_NAME = {"remote_control": "remote"}
 
 
 def grasp_set(obj):
@@ -74,10 +84,6 @@ def grasp_set(obj):
     return out
 
 
-def load():
-    return "load %.1f/%.1f/%.1f" % os.getloadavg()
-
-
 def _burn(n):
     s = 0
     for i in range(n):
@@ -89,8 +95,6 @@ def parallel_capacity(workers):
     """How many cores' worth of CPU ``workers`` processes get right now: the same pure-Python
     loop once in this process, then once in each of ``workers`` pool processes at the same
     time (a shared or throttled machine gives less than ``workers``)."""
-    from concurrent.futures import ProcessPoolExecutor
-
     n = 3_000_000
     t0 = time.perf_counter()
     _burn(n)
@@ -110,13 +114,7 @@ def _cpu():
 
 
 def run_object(name, trials, workers):
-    """One object through ``simulate()``: a dict of wall seconds, CPU seconds and counts.
-
-    pandas and pyarrow are imported first (a one-time cost of ~0.5 s CPU that a run of all
-    nine objects in one process pays once, not once per object)."""
-    import pandas  # noqa: F401
-    import pyarrow.parquet  # noqa: F401
-
+    """One object through ``simulate()``: a dict of wall seconds, CPU seconds and counts."""
     hand = barrett_hand()
     obj = builtin_object(name)
     out = tempfile.mkdtemp()
@@ -126,7 +124,7 @@ def run_object(name, trials, workers):
     shutil.rmtree(out)
     return {"object": name, "seconds": s.seconds, "cpu": cpu, "total": s.new_trials,
             "executed": s.trials - s.infeasible, "success": s.success, "failure": s.failure,
-            "infeasible": s.infeasible, "sim_error": s.sim_error}
+            "infeasible": s.infeasible, "sim_error": s.sim_error, "grasplab": grasplab_location()}
 
 
 def _report(label, runs):
@@ -141,66 +139,82 @@ def _report(label, runs):
     return ex / secs, cpu / ex
 
 
-def throughput(trials, workers, baseline=None):
+def throughput(objects, trials, workers, rev=None):
+    """The 13 fixed grasps per object through ``simulate()``; beside revision ``rev`` if given."""
     print(f"throughput, {trials} trials per grasp, {workers} workers, {load()}; "
           f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now")
-    if baseline is None:
-        runs = []
-        for name in BUILTIN_OBJECTS:
-            r = run_object(name, trials, workers)
-            runs.append(r)
-            print(f"  {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d} ({r['executed'] / r['seconds']:5.1f}/s)"
-                  f"  success {r['success']}  failure {r['failure']}  infeasible {r['infeasible']}  sim_error {r['sim_error']}")
-        _report("ALL", runs)
-    else:
-        here = str(Path(__file__).resolve().parents[1] / "src")
-        runs = {"new": [], "old": []}
-        for k, name in enumerate(BUILTIN_OBJECTS):
-            for which in (("new", "old") if k % 2 == 0 else ("old", "new")):
-                env = dict(os.environ, PYTHONPATH=here if which == "new" else str(baseline))
-                cmd = [sys.executable, __file__, "--part", "object", "--object", name, "--trials", str(trials),
-                       "--workers", str(workers)]
-                r = json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout.splitlines()[-1])
+    with baseline_checkout(rev) as base:
+        if base is None:
+            runs = []
+            for name in objects:
+                r = run_object(name, trials, workers)
+                runs.append(r)
+                print(f"  {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d} "
+                      f"({r['executed'] / r['seconds']:5.1f}/s)  success {r['success']}  failure {r['failure']}  "
+                      f"infeasible {r['infeasible']}  sim_error {r['sim_error']}")
+            _report("ALL", runs)
+            return
+        runs = {"now": [], "base": []}
+        child = ["--part", "object", "--trials", str(trials), "--workers", str(workers)]
+        for k, name in enumerate(objects):
+            for which, src in alternate([("now", SRC), ("base", base)], k):
+                r = run_in(src, __file__, [*child, "--object", name])
                 runs[which].append(r)
-                print(f"  {which} {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d}  success {r['success']}"
-                      f"  failure {r['failure']}  infeasible {r['infeasible']}  sim_error {r['sim_error']}"
-                      f"  CPU {r['cpu']:.2f} s  ({r['grasplab']})", flush=True)
-        rate_new, cpu_new = _report("NEW", runs["new"])
-        rate_old, cpu_old = _report(f"OLD ({baseline})", runs["old"])
-        print(f"new/old: executed trials/s x{rate_new / rate_old:.2f}, CPU per executed trial x{cpu_new / cpu_old:.2f}; "
-              f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now, {load()}")
+                print(f"  {which:4s} {name:15s} {r['seconds']:6.2f} s  executed {r['executed']:4d}  success "
+                      f"{r['success']}  failure {r['failure']}  infeasible {r['infeasible']}  sim_error "
+                      f"{r['sim_error']}  CPU {r['cpu']:.2f} s", flush=True)
+    rate_now, cpu_now = _report("NOW", runs["now"])
+    rate_base, cpu_base = _report(f"BASELINE {short(rev)}", runs["base"])
+    print(f"now/{short(rev)}: executed trials/s x{rate_now / rate_base:.2f}, CPU per executed trial "
+          f"x{cpu_now / cpu_base:.2f}; {workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU "
+          f"now, {load()}")
 
 
-def study_grasps(cache: Path):
-    """The seed study's workload: Fig. 2's 522 grasps drawn by grasplab's sampler exactly as the
-    sample stage of ``grasplab reproduce goins`` draws them (seed 0), cached as a grasp table."""
-    from grasplab.experiments.reproduce import _counts, _frame_to_grasps, _sample_all
-    from grasplab.hands import read_grasps, write_grasps
+def study_counts(objects, total=None):
+    """Grasps per object: Fig. 2's counts (the sample stage of ``reproduce goins``), scaled so
+    that they sum to about ``total`` (at least 2 each) when it is given."""
+    base = {o: PAPER_COUNTS.get(PAPER_NAME.get(o, o), 58) for o in objects}
+    if total is None:
+        return base
+    scale = total / sum(base.values())
+    return {o: max(2, round(c * scale)) for o, c in base.items()}
 
-    if not cache.exists():
-        rows = _sample_all(tuple(BUILTIN_OBJECTS), _counts(tuple(BUILTIN_OBJECTS), None, False), 0, 2, None)
+
+def study_grasps(counts, objects, cache=None):
+    """Grasps drawn by ``sample_grasps`` as the sample stage of ``reproduce goins`` draws them:
+    object i of ``counts`` (all nine, in order) with seed 1000 i (the study's seed 0), for the
+    ``objects`` among them. Kept in ``cache`` (a grasp table) when given, and read from it when
+    it exists."""
+    from grasplab.grasps import sample_grasps  # the grasp layer; a baseline child never samples
+
+    if cache is not None and cache.exists():
+        return [g for g in read_grasps(cache) if g.object in objects]
+    hand = barrett_hand()
+    grasps = [g for i, (name, n) in enumerate(counts.items()) if name in objects
+              for g in sample_grasps(builtin_object(name), hand, n, seed=1000 * i)]
+    if cache is not None:
         cache.parent.mkdir(parents=True, exist_ok=True)
-        write_grasps(_frame_to_grasps(__import__("pandas").DataFrame(rows)), cache)
-    return read_grasps(cache)
+        write_grasps(grasps, cache)
+    return grasps
 
 
-def study(trials, workers, cache):
-    """``simulate()`` on the seed study's 5,220 trials (522 sampled grasps x 10), object by object,
+def study(objects, trials, workers, total=None, cache=None):
+    """``simulate()`` on the seed study's trials (522 sampled grasps x 10), object by object,
     then on the 13 fixed grasps x 9 objects of the throughput part, in this one process: trials/s,
     CPU per executed trial, and steps per held and per failed trial (a held trial runs to the end
     of the settle phase; a dropped one stops at the drop), from which the rate at another success
     share is projected (time in proportion to physics steps)."""
-    from grasplab.sim import read_results
-
-    grasps = study_grasps(cache)
+    grasps = study_grasps(study_counts(BUILTIN_OBJECTS, total), objects, cache)
     print(f"study: {len(grasps)} grasps x {trials} trials, {workers} workers, {load()}; "
           f"{workers} processes get {parallel_capacity(workers):.2f} cores' worth of CPU now")
     hand = barrett_hand()
-    for label, sets in (("seed-study sample", {n: [g for g in grasps if g.object == n] for n in BUILTIN_OBJECTS}),
-                        ("13 fixed grasps", {n: grasp_set(builtin_object(n)) for n in BUILTIN_OBJECTS})):
+    for label, sets in (("seed-study sample", {n: [g for g in grasps if g.object == n] for n in objects}),
+                        ("13 fixed grasps", {n: grasp_set(builtin_object(n)) for n in objects})):
         secs = cpu = 0.0
         rows = []
         for name, gs in sets.items():
+            if not gs:
+                continue
             obj = builtin_object(name)
             out = tempfile.mkdtemp()
             c0 = _cpu()
@@ -209,7 +223,7 @@ def study(trials, workers, cache):
             secs += s.seconds
             rows.append(read_results(out)[["outcome", "steps"]])
             shutil.rmtree(out)
-        df = __import__("pandas").concat(rows)
+        df = pd.concat(rows)
         ran = df[df.outcome != "infeasible"]
         held, failed = ran[ran.outcome == "success"], ran[ran.outcome != "success"]
         share = len(held) / len(ran)
@@ -217,16 +231,14 @@ def study(trials, workers, cache):
         rate = len(ran) / secs
         print(f"{label}: {len(df)} trials in {secs:.1f} s wall ({len(df) / secs:.1f} trials/s), {len(ran)} executed: "
               f"**{rate:.1f} executed trials/s**, {cpu / len(ran) * 1e3:.1f} CPU-ms per executed trial; successes "
-              f"{share:.0%}, steps per held trial {held.steps.mean():.0f}, per failed trial {failed.steps.mean():.0f}; at the "
-              f"paper's 72 % successes the same physics would give about {rate * mix[share] / mix[0.72]:.1f} executed trials/s; "
-              f"{load()}", flush=True)
+              f"{share:.0%}, steps per held trial {held.steps.mean():.0f}, per failed trial {failed.steps.mean():.0f}; "
+              f"at the paper's 72 % successes the same physics would give about "
+              f"{rate * mix[share] / mix[0.72]:.1f} executed trials/s; {load()}", flush=True)
 
 
 def overhead_sums(rounds, round0=0, repeats=5):
     """Runner and replay times (CPU and wall sums, wall per-trial minima) over the trials of
     ``rounds`` rounds starting at ``round0``."""
-    from grasplab.sim import replay  # new in this version
-
     hand = barrett_hand()
     cases = []
     for name in ("soda_can", "water_bottle", "martini_glass", "cracker_box"):
@@ -259,7 +271,7 @@ def overhead_sums(rounds, round0=0, repeats=5):
                         res[f"cpu_{which}"] += dc
                         best[which] = min(best[which], dt)
                         cbest[which] = min(cbest[which], dc)
-                    if n != row["steps"] or not np.array_equal(end, end_raw):
+                    if n != row.steps or not np.array_equal(end, end_raw):
                         raise SystemExit(f"replay of {g.id}/{t} differs from the run: not like-for-like")
                 for w in best:
                     res[f"min_{w}"] += best[w]
@@ -276,54 +288,60 @@ def _overhead_line(label, r):
           f"minima {r['min_run'] / r['min_raw']:.3f}; {load()}")
 
 
-def overhead(rounds, baseline=None):
-    print(f"overhead, {rounds} rounds x 4 grasps x 2 trials x 5 repeats, {load()}")
-    if baseline is None:
-        _overhead_line("ALL", overhead_sums(rounds))
-        return
-    here = str(Path(__file__).resolve().parents[1] / "src")
-    tot = {}
-    for r in range(rounds):
-        for which in (("new", "old") if r % 2 == 0 else ("old", "new")):
-            env = dict(os.environ, PYTHONPATH=here if which == "new" else str(baseline))
-            cmd = [sys.executable, __file__, "--part", "overhead-round", "--rounds", str(r)]
-            res = json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout.splitlines()[-1])
-            _overhead_line(f"  round {r} {which}", res)
-            acc = tot.setdefault(which, dict.fromkeys(res, 0.0))
-            for k, v in res.items():
-                acc[k] += v
-    _overhead_line("NEW", tot["new"])
-    _overhead_line(f"OLD ({baseline})", tot["old"])
-    print(f"new/old: runner CPU x{tot['new']['cpu_run'] / tot['old']['cpu_run']:.3f}, replay CPU "
-          f"x{tot['new']['cpu_raw'] / tot['old']['cpu_raw']:.3f} (same trials), {load()}")
+def overhead(rounds, repeats, rev=None):
+    """Runner time over bare ``mj_step`` replay; beside revision ``rev`` (alternating rounds) if given."""
+    print(f"overhead, {rounds} rounds x 4 grasps x 2 trials x {repeats} repeats, {load()}")
+    with baseline_checkout(rev) as base:
+        if base is None:
+            _overhead_line("ALL", overhead_sums(rounds, repeats=repeats))
+            return
+        tot = {}
+        for r in range(rounds):
+            for which, src in alternate([("now", SRC), ("base", base)], r):
+                res = run_in(src, __file__, ["--part", "overhead-round", "--rounds", str(r), "--repeats", str(repeats)])
+                res.pop("grasplab")
+                _overhead_line(f"  round {r} {which}", res)
+                acc = tot.setdefault(which, dict.fromkeys(res, 0.0))
+                for k, v in res.items():
+                    acc[k] += v
+    _overhead_line("NOW", tot["now"])
+    _overhead_line(f"BASELINE {short(rev)}", tot["base"])
+    print(f"now/{short(rev)}: runner CPU x{tot['now']['cpu_run'] / tot['base']['cpu_run']:.3f}, replay CPU "
+          f"x{tot['now']['cpu_raw'] / tot['base']['cpu_raw']:.3f} (same trials), {load()}")
 
 
 def main():
-    ap = argparse.ArgumentParser()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3, help="(--part overhead) rounds of 4 grasps x 2 trials")
+    ap.add_argument("--repeats", type=int, default=5, help="(--part overhead) timed runs of each trial, both ways")
     ap.add_argument("--part", choices=("throughput", "overhead", "all", "object", "overhead-round", "study"), default="all")
-    ap.add_argument("--cache", type=Path, default=Path("/tmp/grasplab-bench/seed_study_grasps.csv"),
-                    help="(--part study) where the sampled grasp table is kept between runs")
-    ap.add_argument("--baseline-src", type=Path, default=None,
-                    help="src folder of another checkout to run side by side")
-    ap.add_argument("--object", default=None, help="(--part object) one object, JSON result on stdout")
+    ap.add_argument("--objects", default=",".join(BUILTIN_OBJECTS), help="(throughput, study) built-in objects")
+    ap.add_argument("--study-grasps", type=int, default=None,
+                    help="(--part study) total sampled grasps in Fig. 2's proportions (default Fig. 2's 522)")
+    ap.add_argument("--cache", type=Path, default=None,
+                    help="(--part study) keep the sampled grasp table here and reuse it in later runs")
+    add_baseline_argument(ap)
+    ap.add_argument("--quick", action="store_true", help=f"small sizes to check the script runs: {QUICK}")
+    ap.add_argument("--object", default=None, help=argparse.SUPPRESS)  # --part object: one object, JSON on stdout
     a = ap.parse_args()
     if a.part == "object":
-        r = run_object(a.object, a.trials, a.workers)
-        r["grasplab"] = str(Path(grasplab.__file__).parent)
-        print(json.dumps(r))
+        print(json.dumps(run_object(a.object, a.trials, a.workers)))
         return
-    if a.part == "overhead-round":  # child of --baseline-src: one round (index --rounds), JSON on stdout
-        print(json.dumps(overhead_sums(1, round0=a.rounds)))
+    if a.part == "overhead-round":  # one round (index --rounds), JSON on stdout
+        print(json.dumps(dict(overhead_sums(1, round0=a.rounds, repeats=a.repeats), grasplab=grasplab_location())))
         return
+    if a.quick:
+        a.objects, a.trials, a.study_grasps = QUICK["objects"], QUICK["trials"], QUICK["study_grasps"]
+        a.rounds, a.repeats = QUICK["rounds"], QUICK["repeats"]
+    objects = tuple(a.objects.split(","))
     if a.part in ("throughput", "all"):
-        throughput(a.trials, a.workers, a.baseline_src)
+        throughput(objects, a.trials, a.workers, a.baseline_rev)
     if a.part in ("study", "all"):
-        study(a.trials, a.workers, a.cache)
+        study(objects, a.trials, a.workers, a.study_grasps, a.cache)
     if a.part in ("overhead", "all"):
-        overhead(a.rounds, a.baseline_src)
+        overhead(a.rounds, a.repeats, a.baseline_rev)
 
 
 if __name__ == "__main__":
