@@ -1,18 +1,19 @@
 # Two set-up commands on a fresh machine: `make demo` and `make test`.
-# Both bootstrap .venv with the exact versions in constraints.txt.
+# Both bootstrap .venv with everything (core, the sim and ray extras, the test tools) at the
+# exact versions in constraints.txt. `make test-fast` leaves out the tests marked slow.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test bench clean
+.PHONY: venv demo test test-fast bench clean
 
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test]'
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[sim,ray,test]'
 	touch $(STAMP)
 
 demo: venv
@@ -20,6 +21,9 @@ demo: venv
 
 test: venv
 	$(BIN)/python -m pytest -q -n 2
+
+test-fast: venv
+	$(BIN)/python -m pytest -q -n 2 -m "not slow"
 
 bench: venv
 	$(BIN)/python benchmarks/run_all.py
