@@ -132,7 +132,7 @@ def object_geometry(obj: ObjectModel, n_interior: int = 2048) -> tuple[ObjectGeo
     """The metrics' view of an object, and the warning its rows carry ("" if none).
 
     A surface that is not watertight, or a user mesh of several bodies, gets the convex-hull
-    fallback for the volume metrics (issue 4 §6); the built-in objects are documented unions of
+    fallback for the volume metrics (its interior cannot be sampled); the built-in objects are documented unions of
     overlapping closed solids, whose interior the winding-number sampler gets exactly.
     """
     mesh = obj.mesh
