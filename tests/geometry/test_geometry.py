@@ -1,3 +1,4 @@
+import sys
 import warnings
 from pathlib import Path
 
@@ -7,7 +8,7 @@ import trimesh
 
 from grasplab.errors import GeometryError
 from grasplab.geometry import (BUILTIN_OBJECTS, builtin_object, convex_decomposition, get_object, list_objects,
-                               load_object)
+                               load_mesh, load_object)
 from grasplab.geometry.transforms import compose, invert, mat_to_quat, quat_from_axis_angle, quat_mul, quat_to_mat
 
 MESHES = Path(__file__).resolve().parents[2] / ".." / "shared" / "meshes"
@@ -98,17 +99,48 @@ def test_coacd_splits_a_concave_ring():
         assert not hull.contains([[0.0, 0.0, 0.0]])[0]
 
 
-def test_auto_decomposition_follows_the_environment(monkeypatch):
-    from grasplab.geometry.decompose import auto_method
+def test_decomposition_is_chosen_by_name_never_by_what_is_installed(monkeypatch):
+    from grasplab.geometry import DECOMPOSITION_METHODS, DEFAULT_DECOMPOSITION
 
+    assert DEFAULT_DECOMPOSITION == "coacd" and DECOMPOSITION_METHODS == ("coacd", "hull")
     ring = trimesh.creation.annulus(r_min=0.03, r_max=0.05, height=0.02)
-    monkeypatch.setenv("GRASPLAB_DECOMPOSITION", "hull")
-    assert auto_method() == "hull"
-    out, notes = convex_decomposition(ring, method="auto", cache=False)
-    assert len(out) == 1 and not notes  # asked for: no fallback notice
-    monkeypatch.setenv("GRASPLAB_DECOMPOSITION", "vhacd")
-    with pytest.raises(GeometryError, match="coacd, hull"):
+    monkeypatch.setitem(sys.modules, "coacd", None)  # as if coacd were not installed
+    with pytest.raises(GeometryError, match=r"coacd package.*grasplab\[sim\]"):
+        convex_decomposition(ring, cache=False)
+    with pytest.raises(GeometryError, match=r"grasplab\[sim\]"):
+        convex_decomposition(ring, method="coacd", cache=False)
+    out, notes = convex_decomposition(ring, method="hull")  # "hull" needs nothing more
+    assert len(out) == 1 and not notes
+    with pytest.raises(GeometryError, match="valid: coacd, hull"):
         convex_decomposition(ring, method="auto")
+
+
+def test_load_mesh_merges_texture_seams_and_drops_fins(tmp_path):
+    # A cube written the way a textured scan is: every face with its own vertices (texture
+    # seams), plus a zero-thickness fin (one triangle twice, opposite windings) at a corner.
+    cube = trimesh.creation.box(extents=[0.04, 0.05, 0.06])
+    v = cube.vertices[cube.faces.ravel()]
+    f = np.arange(len(v)).reshape(-1, 3)
+    fin = np.array([[0, 1, 2], [0, 2, 1]]) + len(v)
+    v = np.vstack([v, [[0.02, 0.025, 0.03], [0.03, 0.025, 0.03], [0.02, 0.035, 0.03]]])
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in v]
+    lines += [f"vt {k / len(v):.6f} 0.5" for k in range(len(v))]
+    lines += [f"f {a + 1}/{a + 1} {b + 1}/{b + 1} {c + 1}/{c + 1}" for a, b, c in np.vstack([f, fin])]
+    path = tmp_path / "scan.obj"
+    path.write_text("\n".join(lines) + "\n")
+    mesh = load_mesh(path)
+    assert len(mesh.vertices) == 8 and len(mesh.faces) == 12
+    assert mesh.is_watertight and mesh.body_count == 1
+    assert mesh.volume == pytest.approx(0.04 * 0.05 * 0.06)
+
+
+@needs_meshes
+def test_load_mesh_leaves_clean_cad_meshes_as_read():
+    for name in ("WineGlass.STL", "PitcherAssm.STL"):
+        raw = trimesh.load(MESHES / name, force="mesh", process=True)
+        mesh = load_mesh(MESHES / name, units="mm")
+        assert np.array_equal(mesh.faces, raw.faces), name
+        assert np.array_equal(mesh.vertices, raw.vertices * 1e-3), name
 
 
 def test_hull_fallback_is_one_piece_per_body():

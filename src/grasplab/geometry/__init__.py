@@ -1,12 +1,12 @@
 """grasplab.geometry: meshes, the nine built-in objects, mass properties, principal axes.
 
-Imports only numpy, scipy and trimesh (CoACD optionally, for convex decomposition).
+Imports numpy, scipy and trimesh; CoACD (part of grasplab[sim]) when a mesh is decomposed with it.
 """
 
 from pathlib import Path
 
 from grasplab.errors import GeometryError
-from grasplab.geometry.decompose import DECOMPOSITION_METHODS, convex_decomposition
+from grasplab.geometry.decompose import DECOMPOSITION_METHODS, DEFAULT_DECOMPOSITION, convex_decomposition
 from grasplab.geometry.meshfile import MESH_SUFFIXES, UNITS, UP_AXES, load_mesh, load_object
 from grasplab.geometry.model import GeometryWarning, ObjectModel, mass_properties
 from grasplab.geometry.objects import BUILTIN_OBJECTS, builtin_object, list_objects, object_names
@@ -14,6 +14,7 @@ from grasplab.geometry.objects import BUILTIN_OBJECTS, builtin_object, list_obje
 __all__ = [
     "BUILTIN_OBJECTS",
     "DECOMPOSITION_METHODS",
+    "DEFAULT_DECOMPOSITION",
     "MESH_SUFFIXES",
     "UNITS",
     "UP_AXES",

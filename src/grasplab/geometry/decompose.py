@@ -1,47 +1,40 @@
 """Convex decomposition of concave meshes for collision.
 
 MuJoCo collides every mesh geom as its convex hull, so a concave object (a pitcher's handle
-loop, a glass's bowl) needs several convex pieces. We use CoACD (Wei et al., SIGGRAPH 2022)
-when it is installed: its collision-aware concavity metric keeps holes and handles that
-V-HACD's voxel metric tends to fill, it ships wheels on PyPI, and it is deterministic for a
-fixed seed. Without it we fall back to one convex hull per connected body (what MuJoCo alone
-would do) and say so in a warning. Results are cached on disk by mesh content and settings,
-because CoACD takes seconds per body.
+loop, a glass's bowl, a mug's handle) needs several convex pieces. Two methods, always chosen
+by name, never by what happens to be installed:
+
+* ``"coacd"`` (the default): CoACD (Wei et al., SIGGRAPH 2022). Its collision-aware concavity
+  metric keeps holes and handles that V-HACD's voxel metric tends to fill, it ships wheels on
+  PyPI, and it is deterministic for a fixed seed. It is part of ``grasplab[sim]``; asking for
+  it without the package installed is an error that names the extra, not a quiet switch to
+  hulls, so that the same call gives the same collision geometry on every machine.
+* ``"hull"``: one convex hull per connected body (what MuJoCo alone would do), in
+  milliseconds; for quick runs on large CAD meshes where the concavities do not matter.
+
+CoACD results are cached on disk by mesh content and settings, because CoACD takes seconds per
+body.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib
 import os
-import warnings
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from grasplab.errors import GeometryError
-from grasplab.geometry.model import GeometryWarning
+from grasplab.util import atomic_write
 
-__all__ = ["convex_decomposition", "DECOMPOSITION_METHODS", "auto_method", "cache_dir"]
+__all__ = ["convex_decomposition", "DECOMPOSITION_METHODS", "DEFAULT_DECOMPOSITION", "cache_dir"]
 
-DECOMPOSITION_METHODS = ("auto", "coacd", "hull")
-
-
-def auto_method() -> str:
-    """What ``method="auto"`` means here: ``$GRASPLAB_DECOMPOSITION`` ("coacd" or "hull") if
-    set, else "coacd" when installed. CoACD takes 10-90 s on a 10,000-50,000 face CAD mesh
-    the first time (then it is cached), so CI and quick runs on fresh machines set
-    ``GRASPLAB_DECOMPOSITION=hull``.
-
-    Raises:
-        GeometryError: the variable holds another value.
-    """
-    env = os.environ.get("GRASPLAB_DECOMPOSITION", "").strip().lower()
-    if env:
-        if env not in ("coacd", "hull"):
-            raise GeometryError(f"GRASPLAB_DECOMPOSITION={env!r}; valid: coacd, hull")
-        return env
-    return "coacd" if _have_coacd() else "hull"
+DECOMPOSITION_METHODS = ("coacd", "hull")
+DEFAULT_DECOMPOSITION = "coacd"
+# The package each method needs and the extra that installs it.
+_NEEDS = {"coacd": ("coacd", "sim")}
 
 
 def cache_dir() -> Path:
@@ -49,17 +42,23 @@ def cache_dir() -> Path:
     return Path(os.environ.get("GRASPLAB_CACHE", Path.home() / ".cache" / "grasplab")) / "convex"
 
 
-def _have_coacd() -> bool:
+def _check_available(method: str) -> None:
+    """Raise if ``method`` needs a package that is not installed, naming the extra."""
+    if method not in _NEEDS:
+        return
+    package, extra = _NEEDS[method]
     try:
-        import coacd  # noqa: F401
+        importlib.import_module(package)
     except ImportError:
-        return False
-    return True
+        raise GeometryError(
+            f"decomposition {method!r} needs the {package} package, which is not installed: "
+            f"pip install 'grasplab[{extra}]' (or pass decomposition='hull' for one convex hull per body)"
+        ) from None
 
 
 def convex_decomposition(
     mesh: trimesh.Trimesh,
-    method: str = "auto",
+    method: str = DEFAULT_DECOMPOSITION,
     threshold: float = 0.08,
     max_parts: int = 12,
     max_part_vertices: int = 64,
@@ -69,30 +68,24 @@ def convex_decomposition(
 
     Args:
         mesh: closed surface [m]; several bodies are decomposed one by one.
-        method: "auto" (see :func:`auto_method`: CoACD if installed, else hulls), "coacd" or
-            "hull".
+        method: "coacd" (default) or "hull", see the module docstring.
         threshold: CoACD concavity threshold (0.01 fine ... 1 coarse), relative to the body size.
         max_parts: most pieces per body.
         max_part_vertices: most hull vertices per piece (fewer vertices collide faster).
         cache: reuse an earlier result for the same mesh and settings.
 
     Returns:
-        (parts, notes): vertex arrays (k, 3) [m], and notes on any fallback used.
+        (parts, notes): vertex arrays (k, 3) [m], and notes for the object's record (none
+        today; kept so that a method can report what it approximated).
 
     Raises:
-        GeometryError: unknown method, or "coacd" asked for but not installed.
+        GeometryError: unknown method, or one whose package is not installed (the message
+            names the extra to install).
     """
     if method not in DECOMPOSITION_METHODS:
         raise GeometryError(f"unknown decomposition {method!r}; valid: {', '.join(DECOMPOSITION_METHODS)}")
+    _check_available(method)
     notes: list[str] = []
-    if method == "auto":
-        method = auto_method()
-        if method == "hull" and not os.environ.get("GRASPLAB_DECOMPOSITION"):
-            msg = "CoACD is not installed: each body collides as its convex hull (pip install coacd)"
-            warnings.warn(msg, GeometryWarning, stacklevel=2)
-            notes.append(msg)
-    elif method == "coacd" and not _have_coacd():
-        raise GeometryError("decomposition 'coacd' needs the coacd package (pip install coacd)")
     bodies = mesh.split(only_watertight=False) if mesh.body_count > 1 else [mesh]
     parts: list[np.ndarray] = []
     for body in bodies:
@@ -112,7 +105,7 @@ def _coacd(body, threshold, max_parts, max_part_vertices, cache) -> list[np.ndar
     if cache and path.exists():
         with np.load(path) as z:
             return [z[k] for k in sorted(z.files, key=lambda s: int(s[1:]))]
-    import coacd  # optional, imported only when used
+    import coacd  # optional (grasplab[sim]); checked by _check_available before we get here
 
     coacd.set_log_level("error")
     result = coacd.run_coacd(
@@ -131,8 +124,5 @@ def _coacd(body, threshold, max_parts, max_part_vertices, cache) -> list[np.ndar
     if not parts:
         parts = [np.asarray(body.convex_hull.vertices)]
     if cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-        np.savez(tmp, **{f"p{i}": p for i, p in enumerate(parts)})
-        os.replace(tmp, path)
+        atomic_write(path, lambda tmp: np.savez(tmp, **{f"p{i}": p for i, p in enumerate(parts)}))
     return parts

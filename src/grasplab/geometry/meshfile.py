@@ -9,7 +9,7 @@ import numpy as np
 import trimesh
 
 from grasplab.errors import GeometryError
-from grasplab.geometry.decompose import convex_decomposition
+from grasplab.geometry.decompose import DEFAULT_DECOMPOSITION, convex_decomposition
 from grasplab.geometry.model import GeometryWarning, ObjectModel, mass_properties
 from grasplab.geometry.transforms import mat_to_quat, quat_rotate
 
@@ -40,7 +40,12 @@ def _up_rotation(up: str) -> np.ndarray:
 
 
 def load_mesh(path: str | Path, units: str = "m") -> trimesh.Trimesh:
-    """Read a triangle mesh and convert it to metres.
+    """Read a triangle mesh as a closed surface and convert it to metres.
+
+    Only the geometry is kept: vertices that differ only in texture coordinates or normals are
+    merged (a scan's texture seams would otherwise cut its surface into many open bodies), and
+    zero-area faces and faces repeated over the same three vertices (zero-thickness fins, as
+    in scanned meshes) are dropped. A CAD mesh that has none of these is left as read.
 
     Args:
         path: mesh file; the format is taken from the suffix.
@@ -65,9 +70,39 @@ def load_mesh(path: str | Path, units: str = "m") -> trimesh.Trimesh:
         raise GeometryError(f"could not read {str(path)!r} as a mesh: {exc}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise GeometryError(f"{str(path)!r} holds no triangle surface (not a mesh, or empty)")
-    mesh = loaded.copy()
+    mesh = _geometry_only(loaded.copy())
     mesh.apply_scale(UNITS[units])
     return mesh
+
+
+def _geometry_only(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` with texture seams merged and degenerate faces and fins removed (in place).
+
+    A fin is a triangle and its twin of opposite winding over the same vertices (zero volume,
+    but it makes the surface non-manifold); both go. A face repeated with the same winding
+    keeps its first copy.
+    """
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    faces = np.asarray(mesh.faces)
+    first = np.argmin(faces, axis=1)[:, None]
+    rotated = np.take_along_axis(faces, (first + np.arange(3)) % 3, axis=1)  # lowest index first
+    flipped = rotated[:, [0, 2, 1]]
+    fin = np.isin(_row_keys(rotated), _row_keys(flipped))
+    once = np.zeros(len(faces), dtype=bool)
+    once[np.unique(_row_keys(rotated), return_index=True)[1]] = True
+    keep = (np.asarray(mesh.area_faces) > 0.0) & ~fin & once
+    if not keep.all():
+        mesh.update_faces(keep)
+        mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) == 0:
+        raise GeometryError("the mesh has only degenerate faces")
+    return mesh
+
+
+def _row_keys(rows: np.ndarray) -> np.ndarray:
+    """One opaque comparable key per row of an (n, 3) integer array."""
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    return rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel()
 
 
 def load_object(
@@ -77,7 +112,7 @@ def load_object(
     density: float | None = None,
     up: str = "+z",
     friction: float = 0.5,
-    decomposition: str = "auto",
+    decomposition: str = DEFAULT_DECOMPOSITION,
     name: str | None = None,
 ) -> ObjectModel:
     """A user mesh as an :class:`ObjectModel`.
@@ -94,7 +129,8 @@ def load_object(
         density: [kg/m^3]; if neither is given 1000 kg/m^3 is assumed with a warning.
         up: which mesh axis points up when the object rests on the table.
         friction: object-table sliding friction.
-        decomposition: "auto", "coacd" or "hull" (see :mod:`grasplab.geometry.decompose`).
+        decomposition: "coacd" (default, needs ``grasplab[sim]``) or "hull" (see
+            :mod:`grasplab.geometry.decompose`).
         name: defaults to the file stem.
 
     Raises:
