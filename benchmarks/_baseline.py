@@ -8,8 +8,9 @@ that runs in the subprocess is always this checkout's: only the library differs,
 part may only use names that exist in both revisions.
 
     with baseline_checkout(args.baseline_rev) as base:
-        for k, (label, src) in enumerate(alternate([("now", SRC), ("base", base)], k)):
-            result = run_in(src, __file__, ["--child", ...])
+        for r in range(rounds):
+            for label, src in alternate([("now", SRC), ("base", base)], r):
+                result = run_in(src, __file__, ["--child", ...])
 """
 
 from __future__ import annotations
