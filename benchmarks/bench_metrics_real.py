@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import inspect
 import json
 import pickle
@@ -34,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 import grasplab.metrics.compute as compute_module
-from grasplab.metrics import compute_metrics_batch
+from grasplab.metrics import EnergySamples, GraspContacts, ObjectGeometry, compute_metrics_batch
 
 from _baseline import SRC, add_baseline_argument, alternate, baseline_checkout, grasplab_location, run_in, short
 from _timing import clocked, load, row
@@ -74,9 +75,33 @@ def contact_sets(per_object: int) -> dict:
     return data
 
 
+def _fields(record) -> dict | None:
+    """A metrics input record as a dict of its constructor's fields (arrays and numbers), or None."""
+    if record is None:
+        return None
+    return {f.name: getattr(record, f.name) for f in dataclasses.fields(record) if f.init}
+
+
+def save_sets(data: dict, path: Path) -> None:
+    """Write contact sets as plain field dicts, so that a library of another revision (whose
+    classes may live in other modules) rebuilds them with its own classes."""
+    plain = {name: (_fields(geo), [_fields(c) for c in cs], [_fields(e) for e in es])
+             for name, (geo, cs, es) in data.items()}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(pickle.dumps(plain))
+
+
+def load_sets(path: Path) -> dict:
+    """The contact sets of :func:`save_sets`, as this library's checked input records."""
+    plain = pickle.loads(path.read_bytes())
+    return {name: (ObjectGeometry(**geo), [GraspContacts(**c) for c in cs],
+                   [None if e is None else EnergySamples(**e) for e in es])
+            for name, (geo, cs, es) in plain.items()}
+
+
 def time_setups(sets: Path, copies: int, repeats: int, setups: list[str]) -> dict:
     """Seconds (best of ``repeats``: total, of which wrench hulls) per set-up over all objects."""
-    data = pickle.loads(sets.read_bytes())
+    data = load_sets(sets)
     has_threads = "threads" in inspect.signature(compute_metrics_batch).parameters
     hull = [0.0]
     real_ws = getattr(compute_module, "wrench_space_batch", None)
@@ -137,9 +162,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-metrics-real-") as tmp:
         sets = args.cache if args.cache is not None else Path(tmp) / "contacts.pkl"
         if not sets.exists():
-            sets.parent.mkdir(parents=True, exist_ok=True)
-            sets.write_bytes(pickle.dumps(contact_sets(args.per_object)))
-        data = pickle.loads(sets.read_bytes())
+            save_sets(contact_sets(args.per_object), sets)
+        data = load_sets(sets)
         counts = collections.Counter(c.n_contacts for _, cs, _ in data.values() for c in cs)
         n_sets = sum(counts.values())
         print(f"# {n_sets} contact sets from {len(data) * args.per_object} sampled grasps; contacts per grasp "
