@@ -100,11 +100,11 @@ def test_a_joint_stops_only_where_its_motion_pushes_a_touching_link_into_the_obj
             continue
         d = can_grasper.data
         for j in np.flatnonzero(r.stalled):
-            jid = can_grasper.jnt[0, j]
-            moved = {can_grasper.geom_link[gi] for gi in np.flatnonzero(can_grasper.S[j])}
+            jid = can_grasper.index.joint_ids[0, j]
+            moved = {can_grasper.index.geom_link[gi] for gi in np.flatnonzero(can_grasper.index.moves[j])}
             into = [float(np.cross(d.xaxis[jid], p - d.xanchor[jid]) @ n)
                     for p, n, link in zip(r.points, r.normals, r.links) if link in moved]
-            assert into and max(into) > 0, f"{g.grasp_id}: {r.joint_names[j]} stopped but is not blocked"
+            assert into and max(into) > 0, f"{g.id}: {r.joint_names[j]} stopped but is not blocked"
             checked += 1
     assert checked >= 20  # 12 proximal stops (side) + 18 whole-finger stops (above)
 

@@ -1,7 +1,7 @@
 """grasplab.sim: MuJoCo scenes, the Goins and Morales protocols, the trial runner, backends,
 kinematic closing (autograsp) and the one success-rate rule."""
 
-from grasplab.sim.autograsp import PALM_FINGER, AutograspParams, AutograspResult, AutoGrasper, autograsp
+from grasplab.sim.autograsp import PALM_FINGER, AutograspParams, AutograspResult, AutoGrasper
 from grasplab.sim.export import render_grasp, scene_xml, write_scene
 from grasplab.sim.outcomes import OUTCOMES, OutcomeCounts, grasp_outcomes, outcome_counts
 from grasplab.sim.protocols import PROTOCOLS, GoinsProtocol, MoralesProtocol, NoiseParams, ShakeProfile, get_protocol
@@ -13,7 +13,7 @@ from grasplab.sim.trial import replay, run_trial, trial_seed
 __all__ = [
     "OUTCOMES", "PALM_FINGER", "PROTOCOLS", "TRIAL_COLUMNS", "AutoGrasper", "AutograspParams", "AutograspResult",
     "GoinsProtocol", "MoralesProtocol", "NoiseParams", "OutcomeCounts", "Scene", "SceneParams", "ShakeProfile",
-    "SimulationSummary", "TrialResult", "autograsp", "build_scene", "get_protocol", "grasp_outcomes",
+    "SimulationSummary", "TrialResult", "build_scene", "get_protocol", "grasp_outcomes",
     "outcome_counts", "read_results", "render_grasp", "replay", "run_trial", "scene_xml", "simulate", "summarize",
     "trial_seed", "write_scene",
 ]
