@@ -19,7 +19,7 @@ from grasplab.metrics import (
     volume_enclosed,
 )
 from grasplab.metrics.examples import box_object, cylinder_object
-from grasplab.metrics.kinematic import fingertip_contact_points, grasp_region_points
+from grasplab.metrics.polygon import fingertip_contact_points, grasp_region_points
 
 # ---------------------------------------------------------------- equilateralness
 

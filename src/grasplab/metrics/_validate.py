@@ -1,8 +1,9 @@
-"""Input checks shared by the metric modules: shapes, finiteness, unit vectors.
+"""Array checks shared by the metric modules: shapes, finiteness, unit vectors, rotations.
 
 Every check raises :class:`grasplab.errors.MetricsError` with the argument's name, what was
 wrong and what is valid. Checks return float64 copies flagged read-only, so that the frozen
-dataclasses built from them cannot be changed behind their back.
+dataclasses built from them cannot be changed behind their back. Scalar checks are
+:mod:`grasplab.util`'s (``check_real``, ``check_count``) with ``error=MetricsError``.
 """
 
 from __future__ import annotations
@@ -10,23 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from grasplab.errors import MetricsError
-
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis of broadcastable (..., 3) arrays.
-
-    The same result as ``np.cross`` without its axis juggling, which dominates for the small
-    arrays of one grasp.
-    """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def frozen(a: np.ndarray) -> np.ndarray:
-    """Flag an array read-only and return it (no copy)."""
-    a.setflags(write=False)
-    return a
+from grasplab.util import frozen
 
 
 def float_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
@@ -87,22 +72,6 @@ def unit_rows(name: str, a: np.ndarray) -> np.ndarray:
         i = int(np.argmin(norms.reshape(-1)))
         raise MetricsError(f"{name}: row {i} has zero length; a normal must be a direction")
     return frozen(a / norms)
-
-
-def finite_scalar(name: str, value: object, low: float = -np.inf, low_open: bool = False) -> float:
-    """``value`` as a finite float at least ``low`` (strictly above it when ``low_open``).
-
-    Raises:
-        MetricsError: not a number, not finite, or below the bound.
-    """
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise MetricsError(f"{name}: expected a number, got {value!r}") from None
-    if not np.isfinite(x) or x < low or (low_open and x == low):
-        op = ">" if low_open else ">="
-        raise MetricsError(f"{name}: expected a finite number {op} {low}, got {x}")
-    return x
 
 
 def rotation(name: str, value: object) -> np.ndarray:

@@ -40,6 +40,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from grasplab.metrics._ops import cross
+
 __all__ = ["three_cone_quality", "three_cone_quality_batch", "MAX_CONDITION", "MAX_EDGES", "TIE"]
 
 #: Largest condition number of B (columns normalised) accepted, bounded through the Hadamard
@@ -52,18 +54,6 @@ TIE = 1e-9
 
 _PERMS = np.array([(0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)])
 _PAIRS = np.array([(1, 2, 0), (0, 2, 1), (0, 1, 2)])  # (i, j) whole polygons, k the third
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis (np.cross without its axis handling)."""
-    return np.stack(
-        [
-            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
-        ],
-        axis=-1,
-    )
 
 
 @lru_cache(maxsize=16)
@@ -188,7 +178,7 @@ def three_cone_quality_batch(cones: np.ndarray, tolerance: np.ndarray) -> tuple[
          np.broadcast_to((alpha[:, pk, pk][:, :, None, :] + r)[:, :, None, :, :], (n_g, 6, e, e, 2))],
         axis=4,
     )  # (G, 6, e_t, e_m, 3)
-    z = _cross((col_i - col_j)[:, :, :, None, :], col_i[:, :, :, None, :] - col_k)  # (G, 6, e_t, e_m, 3)
+    z = cross((col_i - col_j)[:, :, :, None, :], col_i[:, :, :, None, :] - col_k)  # (G, 6, e_t, e_m, 3)
     h = np.einsum("gptmc,gptc->gptm", z, col_i)  # = det[col_i, col_j, col_k]
     sgn = np.where(h < 0, -1.0, 1.0)
     z = z * sgn[..., None]

@@ -18,8 +18,9 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from grasplab.errors import MetricsError
-from grasplab.metrics._validate import finite_scalar, float_array, frozen, int_array, rotation, unit_rows
+from grasplab.metrics._validate import float_array, int_array, rotation, unit_rows
 from grasplab.metrics.solid import interior_grid, mesh_volume
+from grasplab.util import check_count, check_real, frozen
 
 __all__ = ["GraspContacts", "ObjectGeometry", "EnergySamples"]
 
@@ -91,7 +92,7 @@ class GraspContacts:
         if (self.spread is None) != (self.spread_limits is None):
             raise MetricsError("GraspContacts: spread and spread_limits must be given together (or both None)")
         if self.spread is not None:
-            _set(self, "spread", finite_scalar("GraspContacts.spread", self.spread))
+            _set(self, "spread", check_real(self.spread, "GraspContacts.spread", error=MetricsError))
             sl = float_array("GraspContacts.spread_limits", self.spread_limits, (2,))
             if not sl[1] > sl[0]:
                 raise MetricsError(f"GraspContacts.spread_limits: need min < max, got {sl.tolist()}")
@@ -196,8 +197,7 @@ class ObjectGeometry:
             if fa.size and (fa.min() < 0 or fa.max() >= v.shape[0]):
                 raise MetricsError(f"ObjectGeometry.faces: indices must lie in [0, {v.shape[0] - 1}]")
             _set(self, "faces", frozen(fa.copy()))
-        if isinstance(self.n_interior, bool) or not isinstance(self.n_interior, (int, np.integer)) or self.n_interior < 1:
-            raise MetricsError(f"ObjectGeometry.n_interior: expected an integer >= 1, got {self.n_interior!r}")
+        check_count(self.n_interior, "ObjectGeometry.n_interior", 1, error=MetricsError)
         _set(self, "watertight", bool(self.watertight))
         fallback = (not self.watertight) or self.faces is None or len(self.faces) == 0
         _set(self, "volume_fallback", fallback)

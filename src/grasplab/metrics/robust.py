@@ -25,10 +25,12 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from grasplab.errors import GraspLabError, MetricsError
-from grasplab.metrics._validate import finite_scalar, float_array, frozen
-from grasplab.metrics.compute import GraspMetrics, MetricsConfig, compute_metrics
+from grasplab.metrics._validate import float_array
+from grasplab.metrics.compute import compute_metrics
 from grasplab.metrics.inputs import EnergySamples, GraspContacts, ObjectGeometry
 from grasplab.metrics.names import METRIC_NAMES
+from grasplab.metrics.records import GraspMetrics, MetricsConfig
+from grasplab.util import check_count, check_real, frozen
 
 __all__ = [
     "PerturbationModel",
@@ -63,11 +65,9 @@ class PerturbationModel:
     n_samples: int = 25
 
     def __post_init__(self) -> None:
-        finite_scalar("PerturbationModel.sigma_translation", self.sigma_translation, 0.0)
-        finite_scalar("PerturbationModel.sigma_rotation", self.sigma_rotation, 0.0)
-        finite_scalar("PerturbationModel.sigma_friction", self.sigma_friction, 0.0)
-        if isinstance(self.n_samples, bool) or not isinstance(self.n_samples, (int, np.integer)) or self.n_samples < 1:
-            raise MetricsError(f"PerturbationModel.n_samples: expected an integer >= 1, got {self.n_samples!r}")
+        for name in ("sigma_translation", "sigma_rotation", "sigma_friction"):
+            check_real(getattr(self, name), f"PerturbationModel.{name}", low=0.0, error=MetricsError)
+        check_count(self.n_samples, "PerturbationModel.n_samples", 1, error=MetricsError)
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ def sample_perturbations(model: PerturbationModel, friction: float, rng: np.rand
     Returns:
         :class:`Perturbations` of ``model.n_samples`` draws.
     """
-    mu0 = finite_scalar("friction", friction, 0.0)
+    mu0 = check_real(friction, "friction", low=0.0, error=MetricsError)
     s = int(model.n_samples)
     t = rng.normal(0.0, 1.0, (s, 3)) * model.sigma_translation
     r = rng.normal(0.0, 1.0, (s, 3)) * model.sigma_rotation

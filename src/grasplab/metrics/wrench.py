@@ -34,15 +34,16 @@ volume (no second hull).
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from grasplab.errors import MetricsError
-from grasplab.metrics._validate import cross, float_array, frozen, unit_rows
-from grasplab.metrics.hull3 import three_cone_quality, three_cone_quality_batch
+from grasplab.metrics._ops import cross
+from grasplab.metrics._validate import float_array, unit_rows
+from grasplab.metrics.hull3 import three_cone_quality_batch
+from grasplab.util import check_count, check_real, frozen, thread_map
 
 __all__ = [
     "WrenchSpace",
@@ -87,10 +88,8 @@ class WrenchSpace:
     reason: str = ""
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.epsilon) and self.epsilon >= 0):
-            raise MetricsError(f"WrenchSpace.epsilon must be finite and >= 0, got {self.epsilon}")
-        if not (np.isfinite(self.volume) and self.volume >= 0):
-            raise MetricsError(f"WrenchSpace.volume must be finite and >= 0, got {self.volume}")
+        check_real(self.epsilon, "WrenchSpace.epsilon", low=0.0, error=MetricsError)
+        check_real(self.volume, "WrenchSpace.volume", low=0.0, error=MetricsError)
         if self.dimension not in (3, 6):
             raise MetricsError(f"WrenchSpace.dimension must be 3 or 6, got {self.dimension}")
         if self.force_closure != (self.epsilon > 0):
@@ -202,15 +201,65 @@ def _primitive_wrenches(
 
 
 def _check_common(friction: object, edges: object, torque_scale: object) -> int:
-    if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
-        raise MetricsError(f"edges: expected an integer >= 3 (friction-cone edges), got {edges!r}")
+    edges = check_count(edges, "edges", 3, error=MetricsError)
     mu = np.asarray(friction, dtype=np.float64)
     if not np.isfinite(mu).all() or (mu < 0).any():
         raise MetricsError(f"friction: expected finite coefficients >= 0, got {friction!r}")
     ts = np.asarray(torque_scale, dtype=np.float64)
     if not np.isfinite(ts).all() or (ts <= 0).any():
         raise MetricsError(f"torque_scale: expected finite values > 0 (metres), got {torque_scale!r}")
-    return int(edges)
+    return edges
+
+
+def _grasp_wrenches(
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: np.ndarray,
+    centers: np.ndarray,
+    scales: np.ndarray,
+    counts: np.ndarray,
+    edges: int,
+    forces_only: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cone-edge wrenches of b grasps whose k contacts lie end to end.
+
+    Args:
+        points, normals, centers: (k, 3) per contact; normals unit, into the object.
+        mu, scales: (k,) per contact.
+        counts: (b,) int, the contacts of each grasp in order (summing to k).
+        edges, forces_only: as :func:`_primitive_wrenches`.
+
+    Returns:
+        wrenches (k, e, d) and keep (k, e), as :func:`_primitive_wrenches`.
+    """
+    b = counts.shape[0]
+    gid = np.repeat(np.arange(b), counts)
+    sums = np.zeros((b, 3))
+    np.add.at(sums, gid, points)
+    centroids = (sums / np.maximum(counts, 1)[:, None])[gid]
+    return _primitive_wrenches(points, normals, mu, centers, scales, centroids, edges, forces_only)
+
+
+def _one_grasp(
+    points: object,
+    normals: object,
+    friction: object,
+    edges: object,
+    torque_scale: object,
+    forces_only: bool,
+    center: object,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Check one grasp's public arguments and build its (k, e, d) wrenches and (k, e) keep mask."""
+    p = float_array("points", points, (None, 3))
+    n = unit_rows("normals", float_array("normals", normals, (p.shape[0], 3)))
+    c = float_array("center", center, (3,))
+    e = _check_common(friction, edges, torque_scale)
+    k = p.shape[0]
+    mu = np.broadcast_to(np.asarray(friction, dtype=np.float64), (k,)) if np.ndim(friction) == 0 else float_array(
+        "friction", friction, (k,)
+    )
+    return _grasp_wrenches(p, n, mu, np.broadcast_to(c, (k, 3)), np.full(k, float(torque_scale)), np.array([k]), e,
+                           forces_only)
 
 
 def contact_wrenches(
@@ -223,18 +272,11 @@ def contact_wrenches(
     *,
     center: object = (0.0, 0.0, 0.0),
 ) -> np.ndarray:
-    """The primitive wrenches whose convex hull is the L1 grasp wrench space.
+    """The primitive wrenches whose convex hull is the L1 grasp wrench space of one grasp.
 
     Args:
-        points: (n, 3) float, metres: contact points.
-        normals: (n, 3) float: contact normals pointing into the object (rescaled to unit length).
-        friction: Coulomb friction coefficient, >= 0: a scalar or (n,) per contact; 0 means
-            frictionless (the normal force only).
-        edges: number of friction-cone edges (>= 3).
-        torque_scale: metres, > 0: torques are divided by it (GraspIt! uses the object's largest
-            distance from its centre of mass).
-        forces_only: return the 3-D forces instead of the 6-D wrenches.
-        center: (3,) float, metres: the point torques are taken about (the centre of mass).
+        points, normals, friction, edges, torque_scale, forces_only, center: as
+            :func:`wrench_space` (n contacts).
 
     Returns:
         (m, d) float, d = 6 (force N per unit normal force, torque / torque_scale) or 3; m = n *
@@ -243,31 +285,8 @@ def contact_wrenches(
     Raises:
         MetricsError: wrong shapes, NaN/inf, a zero normal, negative friction, edges < 3.
     """
-    w, keep = _validated_wrenches(points, normals, friction, edges, torque_scale, forces_only, center)
+    w, keep = _one_grasp(points, normals, friction, edges, torque_scale, forces_only, center)
     return frozen(w[keep])
-
-
-def _validated_wrenches(
-    points: object,
-    normals: object,
-    friction: object,
-    edges: object,
-    torque_scale: object,
-    forces_only: bool,
-    center: object,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Check the public arguments and build (k, e, d) wrenches and their (k, e) keep mask."""
-    p = float_array("points", points, (None, 3))
-    n = unit_rows("normals", float_array("normals", normals, (p.shape[0], 3)))
-    c = float_array("center", center, (3,))
-    e = _check_common(friction, edges, torque_scale)
-    k = p.shape[0]
-    mu = np.broadcast_to(np.asarray(friction, dtype=np.float64), (k,)) if np.ndim(friction) == 0 else float_array(
-        "friction", friction, (k,)
-    )
-    centers = np.broadcast_to(c, (k, 3))
-    centroid = np.broadcast_to(p.mean(axis=0) if k else c, (k, 3))
-    return _primitive_wrenches(p, n, mu, centers, np.full(k, float(torque_scale)), centroid, e, forces_only)
 
 
 # --------------------------------------------------------------------------------------------
@@ -309,21 +328,38 @@ def _hull_quality(w: np.ndarray) -> tuple[float, float, str]:
     return eps, max(volume, 0.0), ""
 
 
-def _cones_quality(w: np.ndarray, keep: np.ndarray) -> tuple[float, float, str]:
-    """Epsilon, volume and reason of the hull of one grasp's (k, e, d) wrenches (``keep`` (k, e)).
+def _qualities(
+    w: np.ndarray, keep: np.ndarray, counts: np.ndarray, threads: int
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Epsilon, volume and reason of each of b grasps from their wrenches (the one hull core).
 
-    Three frictional contacts in 6-D go to the exact closed-form enumeration of
-    :mod:`grasplab.metrics.hull3` (same result as qhull, several times faster); anything else,
-    or a configuration that is not certainly in general position, to qhull.
+    Grasps of three frictional contacts in 6-D go to the exact closed form of
+    :mod:`grasplab.metrics.hull3`, all at once (same result as qhull, several times faster);
+    the rest, and any the closed form cannot certify in general position, to one qhull hull
+    each (:func:`_hull_quality`), in ``threads`` threads.
+
+    Args:
+        w: (k, e, d) wrenches of the b grasps' contacts end to end; keep (k, e) the real ones.
+        counts: (b,) int contacts per grasp.
+        threads: >= 1.
+
+    Returns:
+        epsilon (b,), volume (b,), b reasons.
     """
-    if w.shape[0] == 3 and w.shape[2] == 6 and w.shape[1] >= 3 and keep.all():
-        flat = w.reshape(-1, 6)
-        scale = float(np.sqrt(np.max(np.einsum("ij,ij->i", flat, flat))))
-        if scale > 0.0:
-            res = three_cone_quality(w, RELATIVE_TOLERANCE * scale)
-            if res is not None:
-                return res[0], max(res[1], 0.0), ""
-    return _hull_quality(w[keep])
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    eps = np.zeros(counts.shape[0])
+    vol = np.zeros(counts.shape[0])
+    reasons = [""] * counts.shape[0]
+    done = _three_cone_batch(w, keep, starts, eps, vol)
+
+    def general(grasps: np.ndarray) -> None:  # each grasp writes only its own slots
+        for g in grasps:
+            lo, hi = starts[g], starts[g + 1]
+            eps[g], vol[g], reasons[g] = _hull_quality(w[lo:hi][keep[lo:hi]])
+
+    rest = np.flatnonzero(~done)
+    thread_map(general, [rest[i::threads] for i in range(threads)] if rest.size > 1 else [rest], threads)
+    return eps, vol, reasons
 
 
 def wrench_space(
@@ -340,10 +376,12 @@ def wrench_space(
 
     Args:
         points: (n, 3) float, metres: contact points (n may be 0).
-        normals: (n, 3) float: contact normals pointing into the object.
-        friction: friction coefficient >= 0, scalar or (n,); 0 is frictionless.
+        normals: (n, 3) float: contact normals pointing into the object (rescaled to unit length).
+        friction: Coulomb friction coefficient >= 0, scalar or (n,) per contact; 0 is
+            frictionless (the normal force only).
         edges: friction-cone edges per frictional contact (>= 3, default 8).
-        torque_scale: metres, > 0 (default 1.0): torques are divided by it.
+        torque_scale: metres, > 0 (default 1.0): torques are divided by it (GraspIt! uses the
+            object's largest distance from its centre of mass).
         forces_only: use the 3-D force space instead of the 6-D wrench space.
         center: (3,) float, metres: centre of mass, the point torques are taken about.
 
@@ -353,43 +391,10 @@ def wrench_space(
     Raises:
         MetricsError: invalid input (shapes, NaN, zero normals, negative friction, edges < 3).
     """
-    w, keep = _validated_wrenches(points, normals, friction, edges, torque_scale, forces_only, center)
-    eps, vol, reason = _cones_quality(w, keep)
-    return WrenchSpace(eps, vol, eps > 0, 3 if forces_only else 6, int(np.count_nonzero(keep)), reason)
-
-
-def wrench_space_checked(
-    points: np.ndarray,
-    normals: np.ndarray,
-    friction: float,
-    edges: int,
-    torque_scale: float,
-    center: np.ndarray,
-) -> WrenchSpace:
-    """:func:`wrench_space` (6-D) for inputs already validated, e.g. by ``GraspContacts``.
-
-    Args:
-        points: (n, 3) finite float, metres.
-        normals: (n, 3) unit normals into the object.
-        friction: coefficient >= 0.
-        edges: >= 3.
-        torque_scale: metres, > 0.
-        center: (3,) finite float, metres.
-    """
-    k = points.shape[0]
-    centroid = points.mean(axis=0) if k else center
-    w, keep = _primitive_wrenches(
-        points,
-        normals,
-        np.full(k, float(friction)),
-        np.broadcast_to(center, (k, 3)),
-        np.full(k, float(torque_scale)),
-        np.broadcast_to(centroid, (k, 3)),
-        edges,
-        False,
-    )
-    eps, vol, reason = _cones_quality(w, keep)
-    return WrenchSpace(eps, vol, eps > 0, 6, int(np.count_nonzero(keep)), reason)
+    w, keep = _one_grasp(points, normals, friction, edges, torque_scale, forces_only, center)
+    eps, vol, reasons = _qualities(w, keep, np.array([w.shape[0]]), 1)
+    return WrenchSpace(float(eps[0]), float(vol[0]), bool(eps[0] > 0), 3 if forces_only else 6,
+                       int(np.count_nonzero(keep)), reasons[0])
 
 
 def wrench_space_batch(
@@ -440,8 +445,7 @@ def wrench_space_batch(
             raise MetricsError(f"counts: expected (b,) = ({b},) integers in [0, {nmax}]")
         cnt = cnt.astype(np.int64)
     e = _check_common(friction, edges, torque_scale)
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise MetricsError(f"threads: expected an integer >= 1, got {threads!r}")
+    threads = check_count(threads, "threads", 1, error=MetricsError)
     mu_g = np.broadcast_to(np.asarray(friction, dtype=np.float64), (b,)) if np.ndim(friction) in (0, 1) else None
     ts_g = np.broadcast_to(np.asarray(torque_scale, dtype=np.float64), (b,)) if np.ndim(torque_scale) in (0, 1) else None
     if mu_g is None or mu_g.shape != (b,):
@@ -460,33 +464,14 @@ def wrench_space_batch(
         raise MetricsError("points/normals: real (unpadded) rows must be finite")
     nn = unit_rows("normals", nn)
     gid = np.repeat(np.arange(b), cnt)
-    sums = np.zeros((b, 3))
-    np.add.at(sums, gid, p)
-    centroids = (sums / np.maximum(cnt, 1)[:, None])[gid]
-    w, keep = _primitive_wrenches(p, nn, mu_g[gid], c_g[gid], ts_g[gid], centroids, e, forces_only)
-    starts = np.concatenate([[0], np.cumsum(cnt)])
-    eps = np.zeros(b)
-    vol = np.zeros(b)
-    reasons = [""] * b
-    done = _three_cone_batch(w, keep, starts, eps, vol)
-
-    def general(grasps: np.ndarray) -> None:  # the closed form has had its try at all of them
-        for g in grasps:
-            lo, hi = starts[g], starts[g + 1]
-            eps[g], vol[g], reasons[g] = _hull_quality(w[lo:hi][keep[lo:hi]])
-
-    rest = np.flatnonzero(~done)
-    if threads > 1 and rest.size > 1:
-        with ThreadPoolExecutor(min(int(threads), rest.size)) as ex:  # each grasp writes only its own slots
-            list(ex.map(general, [rest[i::threads] for i in range(threads)]))
-    else:
-        general(rest)
+    w, keep = _grasp_wrenches(p, nn, mu_g[gid], c_g[gid], ts_g[gid], cnt, e, forces_only)
+    eps, vol, reasons = _qualities(w, keep, cnt, threads)
     return WrenchSpaceBatch(frozen(eps), frozen(vol), frozen(eps > 0), tuple(reasons))
 
 
 def _three_cone_batch(w: np.ndarray, keep: np.ndarray, starts: np.ndarray, eps: np.ndarray, vol: np.ndarray) -> np.ndarray:
     """The closed form for every grasp of a batch that has three frictional contacts in 6-D,
-    all at once (see :func:`_cones_quality`); fills ``eps`` and ``vol`` of those it solves.
+    all at once (see :func:`_qualities`); fills ``eps`` and ``vol`` of those it solves.
 
     Returns:
         (b,) bool: the grasps solved here; the rest need :func:`_hull_quality`.
