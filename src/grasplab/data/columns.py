@@ -11,7 +11,7 @@ the caller decides (error, or drop the row when ``drop_missing=True``).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -52,6 +52,20 @@ def fmt_cells(rows: Sequence[int] | np.ndarray, values: Sequence[object], limit:
 def fmt_names(names: Sequence[object]) -> str:
     """Column names as a message lists them: quoted, comma separated."""
     return ", ".join(repr(str(c)) for c in names)
+
+
+def require_columns(df: pd.DataFrame, source: str, wanted: Mapping[str, Sequence[str]]) -> None:
+    """Refuse named columns that are absent, listing each with its option and the columns there are.
+
+    Args:
+        df: the table.
+        source: file path or ``"<frame>"``, for messages.
+        wanted: option name -> the column names given for it.
+    """
+    absent = [f"{c!r} ({option})" for option, cs in wanted.items() for c in cs if c not in df.columns]
+    if absent:
+        raise DataError(f"{source}: column{'s' if len(absent) > 1 else ''} not found: {', '.join(absent)}; "
+                        f"available columns: {fmt_names(df.columns)}")
 
 
 def is_numeric(series: pd.Series) -> bool:

@@ -18,6 +18,7 @@ import pandas as pd
 
 from grasplab.errors import DataError
 from grasplab.metrics.names import METRIC_NAMES
+from grasplab.util import check_count
 
 #: Grasps per object in goins-2016 Fig. 2 (522 in all), in the paper's order.
 PAPER_COUNTS: dict[str, int] = {
@@ -59,8 +60,7 @@ def _check_counts(n_per_object: Mapping[str, int] | None, trials: int) -> dict[s
         raise DataError(f"n_per_object: expected object name -> count >= 0, got {bad}")
     if sum(counts.values()) == 0:
         raise DataError("n_per_object: at least one grasp is needed (all counts are 0)")
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise DataError(f"trials: expected a whole number >= 1 of shake trials per grasp, got {trials!r}")
+    check_count(trials, "trials (shake trials per grasp)", 1, error=DataError)
     return counts
 
 

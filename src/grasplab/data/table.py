@@ -8,12 +8,14 @@ one from a file or a DataFrame; everything after that may rely on the checks mad
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from grasplab.errors import DataError
+from grasplab.util import readonly
 
 #: Canonical column names written by ``ExperienceTable.to_frame`` and recognised on reading.
 ID_COLUMN = "grasp_id"
@@ -21,6 +23,10 @@ GROUP_COLUMN = "group"
 RATE_COLUMN = "success_rate"
 SUCCESSES_COLUMN = "successes"
 TRIALS_COLUMN = "trials"
+#: A label column grasplab may write; never taken as a feature by ``features="auto"`` (leak).
+LABEL_COLUMN = "good"
+#: Per-trial 0/1 columns recognised when no outcome option is given: trial_1, trial_2, ...
+TRIAL_COLUMN_PATTERN = re.compile(r"^trial_(\d+)$")
 
 #: Default good/bad threshold on the success rate (goins-2016 §3.2: good if >= 80 %).
 DEFAULT_THRESHOLD = 0.8
@@ -29,12 +35,11 @@ DEFAULT_THRESHOLD = 0.8
 def _frozen_array(a: object, dtype: object, name: str, ndim: int) -> np.ndarray:
     """A read-only copy of ``a`` as ``dtype``, so a table cannot change after its checks."""
     try:
-        arr = np.array(a, dtype=dtype, copy=True)
+        arr = readonly(a, dtype)
     except (TypeError, ValueError) as e:
         raise DataError(f"ExperienceTable.{name}: cannot be read as {np.dtype(dtype)}: {e}") from e
     if arr.ndim != ndim:
         raise DataError(f"ExperienceTable.{name}: expected a {ndim}-D array, got shape {arr.shape}")
-    arr.setflags(write=False)
     return arr
 
 
