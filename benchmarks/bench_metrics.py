@@ -37,6 +37,7 @@ import grasplab.metrics.compute as compute_module
 import grasplab.metrics.wrench as wrench_module
 from grasplab.metrics import GraspContacts, MetricsConfig, compute_metrics_batch
 from grasplab.metrics.examples import box_grasp, box_object, cylinder_object
+from grasplab.metrics.hull3 import three_cone_quality
 
 from _timing import best_of, clocked, load, row  # benchmarks/ (the script's folder) is on sys.path
 
@@ -102,6 +103,12 @@ def _wrench_sets(contacts, obj, cfg):
     return sets
 
 
+def _one_hull(w, keep):
+    """Epsilon and volume of one grasp's wrenches through the hull core, as wrench_space computes them."""
+    eps, vol, _ = wrench_module._qualities(w, keep, np.array([w.shape[0]]), 1)
+    return eps[0], vol[0]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400, help="grasps per contact pattern")
@@ -121,7 +128,7 @@ def main() -> None:
 
     cfg = MetricsConfig(friction=0.5, edges=args.edges)
     objects = {"box": box_object((0.03, 0.04, 0.08)), "cylinder": cylinder_object(CYL_RADIUS, CYL_HALF_HEIGHT)}
-    real_quality, real_closed = wrench_module._cones_quality, wrench_module.three_cone_quality
+    real_quality, real_closed = _one_hull, three_cone_quality
     real_batch, real_closed_batch = compute_module.wrench_space_batch, wrench_module.three_cone_quality_batch
     clock = [0.0]
     timed_batch = clocked(real_batch, clock)
@@ -147,7 +154,6 @@ def main() -> None:
         for _ in range(args.repeats):
             for mode in modes:
                 if mode == "qhull":
-                    wrench_module.three_cone_quality = lambda *a, **k: None
                     wrench_module.three_cone_quality_batch = no_closed_form
                 compute_module.wrench_space_batch = timed_batch
                 clock[0] = 0.0
@@ -157,7 +163,6 @@ def main() -> None:
                     elapsed = time.perf_counter() - t0
                 finally:
                     compute_module.wrench_space_batch = real_batch
-                    wrench_module.three_cone_quality = real_closed
                     wrench_module.three_cone_quality_batch = real_closed_batch
                 if elapsed < best[mode][0]:
                     best[mode] = (elapsed, clock[0])
