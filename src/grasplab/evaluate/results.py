@@ -18,6 +18,14 @@ def _check_1d(name: str, a: np.ndarray, n: int | None = None) -> None:
         raise ValueError(f"{name}: expected shape {want}, got {a.shape}")
 
 
+def _check_lengths(record, names: tuple[str, ...], n: int | None = None) -> int:
+    """Each named array field of ``record`` is (n,), n defaulting to the first one's length; returns n."""
+    n = getattr(record, names[0]).shape[0] if n is None else n
+    for name in names:
+        _check_1d(name, getattr(record, name), n)
+    return n
+
+
 @dataclass(frozen=True)
 class RocSummary:
     """A ROC curve vertically averaged over repeated splits (mean ± standard error).
@@ -49,12 +57,8 @@ class RocSummary:
     n_repeats: int
 
     def __post_init__(self) -> None:
-        g = self.fpr_grid.shape[0]
-        for name in ("fpr_grid", "tpr_mean", "tpr_se"):
-            _check_1d(name, getattr(self, name), g)
-        k = self.fpr_levels.shape[0]
-        for name in ("fpr_levels", "tpr_at_mean", "tpr_at_se", "success_at_mean"):
-            _check_1d(name, getattr(self, name), k)
+        _check_lengths(self, ("fpr_grid", "tpr_mean", "tpr_se"))
+        _check_lengths(self, ("fpr_levels", "tpr_at_mean", "tpr_at_se", "success_at_mean"))
         if self.n_repeats < 1:
             raise ValueError(f"n_repeats must be >= 1, got {self.n_repeats}")
 
@@ -81,9 +85,7 @@ class HoldoutPredictions:
     is_probability: bool
 
     def __post_init__(self) -> None:
-        n = self.score.shape[0]
-        for name in ("repeat", "index", "y", "score"):
-            _check_1d(name, getattr(self, name), n)
+        n = _check_lengths(self, ("repeat", "index", "y", "score"), self.score.shape[0])
         if self.is_probability and n and not (np.all(self.score >= 0.0) and np.all(self.score <= 1.0)):
             raise ValueError("score: probabilities must lie in [0, 1]")
 
@@ -114,9 +116,7 @@ class HoldoutResult:
     predictions: HoldoutPredictions | None = None
 
     def __post_init__(self) -> None:
-        r = self.auc.shape[0]
-        _check_1d("auc", self.auc, r)
-        _check_1d("brier", self.brier, r)
+        r = _check_lengths(self, ("auc", "brier"))
         if self.tpr_at.shape != (r, self.roc.fpr_levels.shape[0]):
             raise ValueError(f"tpr_at: expected shape {(r, self.roc.fpr_levels.shape[0])}, got {self.tpr_at.shape}")
 
@@ -142,9 +142,7 @@ class LearningCurve:
     auc: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        m = self.sizes.shape[0]
-        for name in ("sizes", "auc_mean", "auc_se"):
-            _check_1d(name, getattr(self, name), m)
+        m = _check_lengths(self, ("sizes", "auc_mean", "auc_se"))
         if self.auc is not None and self.auc.shape != (self.n_repeats, m):
             raise ValueError(f"auc: expected shape {(self.n_repeats, m)}, got {self.auc.shape}")
 
@@ -170,8 +168,7 @@ class Calibration:
     def __post_init__(self) -> None:
         b = self.counts.shape[0]
         _check_1d("bin_edges", self.bin_edges, b + 1)
-        for name in ("predicted", "observed", "counts"):
-            _check_1d(name, getattr(self, name), b)
+        _check_lengths(self, ("predicted", "observed", "counts"), b)
 
 
 @dataclass(frozen=True)
@@ -193,9 +190,7 @@ class GroupResult:
     n_good: np.ndarray
 
     def __post_init__(self) -> None:
-        g = self.groups.shape[0]
-        for name in ("groups", "auc", "n", "n_good"):
-            _check_1d(name, getattr(self, name), g)
+        _check_lengths(self, ("groups", "auc", "n", "n_good"))
 
 
 @dataclass(frozen=True)
@@ -228,9 +223,7 @@ class MetricScreen:
     direction_votes: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        m = self.names.shape[0]
-        for name in ("names", "t_statistic", "p_value", "significant", "direction"):
-            _check_1d(name, getattr(self, name), m)
+        m = _check_lengths(self, ("names", "t_statistic", "p_value", "significant", "direction"))
         if len(self.results) != m:
             raise ValueError(f"results: expected {m} entries, got {len(self.results)}")
         if self.direction_votes is not None and self.direction_votes.shape != (m, 3):
@@ -256,8 +249,6 @@ class PcaCurve:
     auc: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        p = self.n_components.shape[0]
-        for name in ("n_components", "auc_mean", "auc_se"):
-            _check_1d(name, getattr(self, name), p)
+        p = _check_lengths(self, ("n_components", "auc_mean", "auc_se"))
         if self.auc is not None and (self.auc.ndim != 2 or self.auc.shape[1] != p):
             raise ValueError(f"auc: expected shape (r, {p}), got {self.auc.shape}")
