@@ -36,6 +36,7 @@ from scipy.spatial import ConvexHull
 import grasplab.metrics.compute as compute_module
 import grasplab.metrics.wrench as wrench_module
 from grasplab.metrics import GraspContacts, MetricsConfig, compute_metrics_batch
+from grasplab.metrics.cones import primitive_wrenches
 from grasplab.metrics.examples import box_grasp, box_object, cylinder_object
 from grasplab.metrics.hull3 import three_cone_quality
 
@@ -95,7 +96,7 @@ def _wrench_sets(contacts, obj, cfg):
     """Per grasp: (primitive wrenches, kept mask, kept wrenches, qhull tolerance)."""
     sets = []
     for g in contacts:
-        w, keep = wrench_module._primitive_wrenches(
+        w, keep = primitive_wrenches(
             g.points, g.normals, np.full(g.n_contacts, cfg.friction), np.broadcast_to(obj.center_of_mass, (g.n_contacts, 3)),
             np.full(g.n_contacts, obj.max_radius), np.broadcast_to(g.points.mean(axis=0), (g.n_contacts, 3)), cfg.edges, False)
         flat = w[keep]

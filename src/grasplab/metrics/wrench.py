@@ -1,14 +1,8 @@
 """Grasp wrench space: Ferrari–Canny epsilon and wrench-space volume over an L1 hull.
 
 The L1 grasp wrench space (Ferrari and Canny 1992; Miller and Allen 1999, as in GraspIt!) is the
-convex hull of the union of the contact wrenches: each point contact with friction coefficient
-``mu`` is a friction cone discretised into ``edges`` forces
-
-    f_ij = n_i + mu * (cos(2 pi j / edges) t1_i + sin(2 pi j / edges) t2_i),   j = 0 .. edges-1
-
-(unit normal component, so the sum of the normal force magnitudes is bounded by 1), a
-frictionless contact (``mu = 0``) is its normal force alone, and each force f acting at point p
-gives the wrench ``w = (f, (p - c) x f / torque_scale)`` about the object's centre of mass c.
+convex hull of the union of the contact wrenches, each contact's friction cone discretised into
+cone-edge wrenches as :mod:`grasplab.metrics.cones` builds them.
 
 * epsilon = distance from the origin to the nearest hull facet when the origin lies strictly
   inside the hull, else **0** (Dex-Net's convention; GraspIt! returns -1 for a grasp that is not
@@ -20,16 +14,12 @@ Degenerate input never raises: no contacts, fewer wrenches than ``d + 1``, wrenc
 flat (lower-dimensional) set, coincident contacts, or a hull qhull cannot build all give
 epsilon 0, volume 0, force_closure False and say why in ``reason``.
 
-The tangent directions t1, t2 of each cone are built from the scene itself (the component of
-``p - c`` perpendicular to the normal; failing that, of ``p`` minus the contacts' centroid;
-failing that, a world axis), so a rigid motion of the whole scene (points, normals and centre
-moved together) moves the discretised cones with it and leaves epsilon and volume unchanged.
-
 Three frictional contacts in 6-D (a fingertip grasp) skip qhull: :mod:`grasplab.metrics.hull3`
 enumerates their facets in closed form (exact to rounding, several times faster) and hands back
 to qhull whenever the contacts are not certainly in general position (e.g. parallel normals).
 Everything else is one qhull call whose facet offsets give epsilon and whose volume is the
-volume (no second hull).
+volume (no second hull). One core (:func:`_qualities`) does this for any number of grasps;
+:func:`wrench_space` is its call for one grasp, :func:`wrench_space_batch` for many.
 """
 
 from __future__ import annotations
@@ -40,8 +30,8 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from grasplab.errors import MetricsError
-from grasplab.metrics._ops import cross
 from grasplab.metrics._validate import float_array, unit_rows
+from grasplab.metrics.cones import grasp_wrenches
 from grasplab.metrics.hull3 import three_cone_quality_batch
 from grasplab.util import check_count, check_real, frozen, thread_map
 
@@ -126,80 +116,6 @@ class WrenchSpaceBatch:
         return WrenchSpace(eps, float(self.volume[i]), eps > 0, 6, 0, self.reason[i])
 
 
-# --------------------------------------------------------------------------------------------
-# primitive wrenches
-
-
-def _tangent_basis(normals: np.ndarray, arm: np.ndarray, alt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Scene-equivariant tangent directions of each contact.
-
-    Args:
-        normals: (k, 3) unit normals.
-        arm: (k, 3) first reference direction (contact point minus centre of mass).
-        alt: (k, 3) second reference (contact point minus the contacts' centroid).
-
-    Returns:
-        t1, t2: (k, 3) unit vectors with (t1, t2, n) right-handed and orthonormal.
-    """
-    scale = np.maximum(np.maximum(np.linalg.norm(arm, axis=1), np.linalg.norm(alt, axis=1)), 1e-300)
-    t = arm - np.sum(arm * normals, axis=1, keepdims=True) * normals
-    bad = np.linalg.norm(t, axis=1) <= 1e-6 * scale
-    if bad.any():
-        t_alt = alt - np.sum(alt * normals, axis=1, keepdims=True) * normals
-        t[bad] = t_alt[bad]
-        bad = np.linalg.norm(t, axis=1) <= 1e-6 * scale
-        if bad.any():
-            # No scene direction off the normal (e.g. two antipodal contacts through the centre):
-            # fall back to the world axis least aligned with the normal.
-            nb = normals[bad]
-            axis = np.eye(3)[np.argmin(np.abs(nb), axis=1)]
-            t[bad] = axis - np.sum(axis * nb, axis=1, keepdims=True) * nb
-    t1 = t / np.linalg.norm(t, axis=1, keepdims=True)
-    t2 = cross(normals, t1)
-    return t1, t2
-
-
-def _primitive_wrenches(
-    points: np.ndarray,
-    normals: np.ndarray,
-    mu: np.ndarray,
-    centers: np.ndarray,
-    scales: np.ndarray,
-    centroids: np.ndarray,
-    edges: int,
-    forces_only: bool,
-) -> tuple[np.ndarray, np.ndarray]:
-    """All contacts' cone-edge wrenches, vectorised over contacts (of one or many grasps).
-
-    Args:
-        points, normals, centers, centroids: (k, 3); normals unit, into the object.
-        mu: (k,) friction coefficients >= 0.
-        scales: (k,) torque scales > 0.
-        edges: cone edges per frictional contact.
-        forces_only: return forces only (d = 3) instead of wrenches (d = 6).
-
-    Returns:
-        wrenches: (k, e, d) with e = edges if any mu > 0 else 1.
-        keep: (k, e) bool, False for the duplicate edges of frictionless contacts.
-    """
-    k = points.shape[0]
-    if k == 0 or not np.any(mu > 0):
-        forces = normals[:, None, :]
-        keep = np.ones((k, 1), dtype=bool)
-    else:
-        t1, t2 = _tangent_basis(normals, points - centers, points - centroids)
-        theta = 2.0 * np.pi * np.arange(edges) / edges
-        ring = np.cos(theta)[None, :, None] * t1[:, None, :] + np.sin(theta)[None, :, None] * t2[:, None, :]
-        forces = normals[:, None, :] + mu[:, None, None] * ring
-        keep = np.ones((k, edges), dtype=bool)
-        keep[mu <= 0, 1:] = False
-    if forces_only:
-        return forces, keep
-    arm = (points - centers)[:, None, :]
-    torques = cross(arm, forces) / scales[:, None, None]
-    return np.concatenate([forces, torques], axis=2), keep
-
-
 def _check_common(friction: object, edges: object, torque_scale: object) -> int:
     edges = check_count(edges, "edges", 3, error=MetricsError)
     mu = np.asarray(friction, dtype=np.float64)
@@ -209,35 +125,6 @@ def _check_common(friction: object, edges: object, torque_scale: object) -> int:
     if not np.isfinite(ts).all() or (ts <= 0).any():
         raise MetricsError(f"torque_scale: expected finite values > 0 (metres), got {torque_scale!r}")
     return edges
-
-
-def _grasp_wrenches(
-    points: np.ndarray,
-    normals: np.ndarray,
-    mu: np.ndarray,
-    centers: np.ndarray,
-    scales: np.ndarray,
-    counts: np.ndarray,
-    edges: int,
-    forces_only: bool,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The cone-edge wrenches of b grasps whose k contacts lie end to end.
-
-    Args:
-        points, normals, centers: (k, 3) per contact; normals unit, into the object.
-        mu, scales: (k,) per contact.
-        counts: (b,) int, the contacts of each grasp in order (summing to k).
-        edges, forces_only: as :func:`_primitive_wrenches`.
-
-    Returns:
-        wrenches (k, e, d) and keep (k, e), as :func:`_primitive_wrenches`.
-    """
-    b = counts.shape[0]
-    gid = np.repeat(np.arange(b), counts)
-    sums = np.zeros((b, 3))
-    np.add.at(sums, gid, points)
-    centroids = (sums / np.maximum(counts, 1)[:, None])[gid]
-    return _primitive_wrenches(points, normals, mu, centers, scales, centroids, edges, forces_only)
 
 
 def _one_grasp(
@@ -258,7 +145,7 @@ def _one_grasp(
     mu = np.broadcast_to(np.asarray(friction, dtype=np.float64), (k,)) if np.ndim(friction) == 0 else float_array(
         "friction", friction, (k,)
     )
-    return _grasp_wrenches(p, n, mu, np.broadcast_to(c, (k, 3)), np.full(k, float(torque_scale)), np.array([k]), e,
+    return grasp_wrenches(p, n, mu, np.broadcast_to(c, (k, 3)), np.full(k, float(torque_scale)), np.array([k]), e,
                            forces_only)
 
 
@@ -464,7 +351,7 @@ def wrench_space_batch(
         raise MetricsError("points/normals: real (unpadded) rows must be finite")
     nn = unit_rows("normals", nn)
     gid = np.repeat(np.arange(b), cnt)
-    w, keep = _grasp_wrenches(p, nn, mu_g[gid], c_g[gid], ts_g[gid], cnt, e, forces_only)
+    w, keep = grasp_wrenches(p, nn, mu_g[gid], c_g[gid], ts_g[gid], cnt, e, forces_only)
     eps, vol, reasons = _qualities(w, keep, cnt, threads)
     return WrenchSpaceBatch(frozen(eps), frozen(vol), frozen(eps > 0), tuple(reasons))
 
