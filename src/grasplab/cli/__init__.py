@@ -13,6 +13,7 @@ import importlib
 import sys
 
 import click
+from rich.markup import escape
 
 from grasplab import __version__
 from grasplab.cli.display import console
@@ -84,6 +85,6 @@ def main(argv=None) -> int:
     except GraspLabError as exc:
         if "--debug" in args:
             raise
-        console.print(f"[bold red]error:[/bold red] {exc}", highlight=False)
+        console.print(f"[bold red]error:[/bold red] {escape(str(exc))}", highlight=False)
         return 1
     return rc if isinstance(rc, int) else 0
