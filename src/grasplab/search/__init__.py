@@ -16,15 +16,7 @@ from grasplab.search.driver import Strategy, run_search
 from grasplab.search.methods import METHODS, improve_grasp, make_strategy
 from grasplab.search.scoring import model_evaluation
 from grasplab.search.space import Perturbation
-from grasplab.search.types import (
-    STOP_REASONS,
-    Evaluation,
-    Evaluator,
-    Objective,
-    SearchResult,
-    SearchSettings,
-    SearchStep,
-)
+from grasplab.search.types import STOP_REASONS, Evaluation, Evaluator, Objective, SearchResult, SearchSettings, SearchStep
 
 __all__ = [
     "CMAES", "METHODS", "STOP_REASONS", "Algorithm1", "CrossEntropy", "Evaluation", "Evaluator", "Objective",
