@@ -21,7 +21,13 @@ import numpy as np
 
 from grasplab.errors import MetricsError
 from grasplab.metrics.energy import grasp_energy_many
-from grasplab.metrics.fingers import finger_extension_many, finger_flexion, finger_limit_many, finger_spread_many, spread_arrays
+from grasplab.metrics.fingers import (
+    finger_extension_many,
+    finger_flexion,
+    finger_limit_many,
+    finger_spread_many,
+    spread_arrays,
+)
 from grasplab.metrics.inputs import EnergySamples, GraspContacts, ObjectGeometry
 from grasplab.metrics.names import METRIC_NAMES
 from grasplab.metrics.polygon import equilateralness_many, grasp_volume_many, volume_enclosed_many
@@ -199,12 +205,11 @@ def _chunk_metrics(
                 v, r, fc = _metrics_many(cs, es, obj, config)  # type: ignore[arg-type]
         except _GRASP_ERRORS:
             continue  # _entry_row says which grasp
+        values[rows], closure[rows], done[rows] = v, fc, True
         for k, i in enumerate(rows):
-            if np.isfinite(v[k]).all():
-                values[i], reasons[i], closure[i] = v[k], r[k], fc[k]
-            else:  # NaN only with a reason and never inf, as GraspMetrics checks
-                values[i], reasons[i], closure[i] = _checked_row(v[k], r[k], obj)
-        done[rows] = True
+            reasons[i] = r[k]
+        for k in np.flatnonzero(~np.isfinite(v).all(axis=1)):  # NaN only with a reason, never inf
+            values[rows[k]], reasons[rows[k]], closure[rows[k]] = _checked_row(v[k], r[k], obj)
     for i in np.flatnonzero(~done):
         values[i], reasons[i], closure[i] = _entry_row(chunk[i][0], chunk[i][1], obj, config)  # type: ignore[arg-type]
     return values, reasons, closure
