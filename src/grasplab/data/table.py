@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from grasplab.errors import DataError
-from grasplab.util import readonly
+from grasplab.util import check_real, readonly
 
 #: Canonical column names written by ``ExperienceTable.to_frame`` and recognised on reading.
 ID_COLUMN = "grasp_id"
@@ -138,9 +138,8 @@ class ExperienceTable:
 
     def _check_outcome(self, n: int) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 (frozen)
-        thr = float(self.threshold)
-        if not 0.0 < thr <= 1.0:
-            raise DataError(f"ExperienceTable.threshold: must be in (0, 1], got {self.threshold}")
+        thr = check_real(self.threshold, "ExperienceTable.threshold", low=0.0, high=1.0, closed="right",
+                         error=DataError)
         put("threshold", thr)
         rate = _frozen_array(self.rate, np.float64, "rate", 1)
         self._check_length("rate", rate, n)

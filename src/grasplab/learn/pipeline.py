@@ -12,6 +12,7 @@ from sklearn.pipeline import Pipeline
 from grasplab.errors import LearnError
 from grasplab.learn.gp import GPClassifier
 from grasplab.learn.preprocess import TTestSelector, ZScore
+from grasplab.util import check_count, check_fraction
 
 
 @dataclass(frozen=True)
@@ -43,12 +44,10 @@ class PipelineSpec:
     def __post_init__(self) -> None:
         if self.select not in ("significant", "top", "all"):
             raise LearnError(f"select must be significant|top|all, got {self.select!r}")
-        if not 0.0 < self.alpha < 1.0:
-            raise LearnError(f"alpha must lie in (0, 1), got {self.alpha}")
-        if self.top_k < 1:
-            raise LearnError(f"top_k must be >= 1, got {self.top_k}")
-        if self.n_components is not None and self.n_components < 1:
-            raise LearnError(f"n_components must be >= 1 or None, got {self.n_components}")
+        check_fraction(self.alpha, "PipelineSpec.alpha", error=LearnError)
+        check_count(self.top_k, "PipelineSpec.top_k", 1, error=LearnError)
+        if self.n_components is not None:
+            check_count(self.n_components, "PipelineSpec.n_components (or None)", 1, error=LearnError)
 
 
 def make_pipeline(spec: PipelineSpec = PipelineSpec(), **gp_params) -> Pipeline:
