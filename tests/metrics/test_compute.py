@@ -13,9 +13,18 @@ from grasplab.metrics import (
     EnergySamples,
     GraspMetrics,
     MetricsConfig,
+    MetricsTable,
     ObjectGeometry,
     compute_metrics,
     compute_metrics_batch,
+    equilateralness,
+    finger_extension,
+    finger_flexion,
+    finger_limit,
+    grasp_volume,
+    parallel_symmetry,
+    perpendicular_symmetry,
+    skewness,
     wrench_space,
 )
 from grasplab.metrics.examples import box_grasp, box_mesh, box_object, cylinder_object
@@ -308,3 +317,31 @@ def test_batch_under_raising_float_errors_is_still_one_by_one(box):
         rows = _one_by_one(contacts, box, energy)
     assert table.reason == tuple(m.reason for m in rows)
     assert np.array_equal(table.values, np.array([m.values for m in rows]), equal_nan=True)
+
+
+def test_one_grasp_is_its_row_of_any_batch_to_the_bit():
+    """compute_metrics is compute_metrics_batch of one grasp, and each single metric its *_many
+    form of one: the same bits whichever way, and whatever the grasp's batch mates are."""
+    obj = box_object((0.03, 0.04, 0.08), n_interior=800)
+    contacts, energy = _varied_batch()
+    table = compute_metrics_batch(contacts, obj, energy)
+    assert isinstance(table, MetricsTable)
+    for i, (c, e) in enumerate(zip(contacts, energy)):
+        one = compute_metrics(c, obj, e) if c is not None and not isinstance(c, Exception) else table.row(i)
+        assert one.values.tobytes() == table.values[i].tobytes() and one.reason == table.reason[i]
+        assert (one.force_closure, one.volume_fallback) == (table.force_closure[i], table.volume_fallback[i])
+        if c is None or isinstance(c, Exception) or c.n_contacts == 0:
+            continue
+        axis, com, hv = obj.principal_axes[:, 0], obj.center_of_mass, obj.hull_vertices
+        flex = finger_flexion(c.joint_values, c.joint_limits, c.joint_finger, c.n_fingers)
+        singles = {
+            "equilateralness": equilateralness(c.points, c.finger, c.fingertips),
+            "grasp_volume": grasp_volume(c.fingertips, c.palm_position, c.palm_frame[:, 2]),
+            "finger_extension": finger_extension(flex),
+            "finger_limit": finger_limit(flex),
+            "parallel_symmetry": parallel_symmetry(c.points, com, axis, hv),
+            "perpendicular_symmetry": perpendicular_symmetry(c.points, com, axis, hv),
+            "skewness": skewness(c.palm_frame[:, 1], axis),
+        }
+        for name, value in singles.items():
+            assert np.array_equal(value, table.column(name)[i], equal_nan=True), name
