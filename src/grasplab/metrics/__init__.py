@@ -1,7 +1,7 @@
 """grasplab.metrics: the twelve grasp-quality metrics of goins-2016 Table 1, pure functions over arrays.
 
-Imports only numpy and scipy (and joblib, for worker processes, through :mod:`grasplab.util`);
-knows nothing of hands or simulators. Definitions, units, ranges and sources: docs/metrics.md.
+Imports numpy, scipy and the leaf layer :mod:`grasplab.util` (scalar checks, read-only arrays,
+thread and worker-process maps); knows nothing of hands or simulators. Definitions, units, ranges and sources: docs/metrics.md.
 Each formula is written once, over many grasps; the function of one grasp applies it to one.
 
 Front door:
