@@ -41,6 +41,7 @@ from functools import lru_cache
 import numpy as np
 
 from grasplab.metrics._ops import cross
+from grasplab.util import frozen
 
 __all__ = ["three_cone_quality", "three_cone_quality_batch", "MAX_CONDITION", "MAX_EDGES", "TIE"]
 
@@ -64,19 +65,14 @@ def _polygon(e: int) -> tuple[np.ndarray, ...]:
     theta = 2.0 * np.pi * np.arange(e) / e
     r = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     nu = np.stack([np.cos(theta + np.pi / e), np.sin(theta + np.pi / e)], axis=1)
-    out = (r, nu, r - np.roll(r, 1, axis=0), r - np.roll(r, -1, axis=0), np.indices((e, e, e)).reshape(3, -1),
-           np.cos(theta), np.sin(theta))
-    for a in out:
-        a.setflags(write=False)
-    return out
+    return tuple(frozen(a) for a in (r, nu, r - np.roll(r, 1, axis=0), r - np.roll(r, -1, axis=0),
+                                      np.indices((e, e, e)).reshape(3, -1), np.cos(theta), np.sin(theta)))
 
 
 @lru_cache(maxsize=16)
 def _edge_normals(e: int) -> np.ndarray:
     """(e^3, 3, 2) read-only: the outward normals of the edges of each EEE edge triple."""
-    out = np.ascontiguousarray(_polygon(e)[1][_polygon(e)[4]].transpose(1, 0, 2))
-    out.setflags(write=False)
-    return out
+    return frozen(np.ascontiguousarray(_polygon(e)[1][_polygon(e)[4]].transpose(1, 0, 2)))
 
 
 def three_cone_quality(cones: np.ndarray, tolerance: float) -> tuple[float, float] | None:
