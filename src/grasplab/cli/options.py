@@ -1,8 +1,8 @@
 """The option groups that several commands share, each defined once.
 
-A group adds its options to a command and, where it has a record to build, hands the command
-that record instead of the loose values: :func:`experience_options` gives ``columns``, an
-:class:`~grasplab.data.schema.ExperienceSpec` (which columns of a table mean what,
+A group adds its options to a command and hands the command one record built from their
+values instead of the loose values: :func:`experience_options` gives ``columns``, an
+:class:`~grasplab.data.ExperienceSpec` (which columns of a table mean what,
 docs/data-format.md); :func:`pipeline_options` and :func:`gp_options` give ``spec``, a
 :class:`~grasplab.learn.pipeline.PipelineSpec`; :func:`object_options` gives what its ``build``
 makes of an object and a hand. Choices come from the library's registries. This module
@@ -52,29 +52,27 @@ def _parameter_name(option: Decorator) -> str:
     return probe.__click_params__[-1].name
 
 
-def option_group(options: Sequence[Decorator], into: str | None = None, build: Callable | None = None) -> Decorator:
-    """A decorator adding ``options`` to a command, in the order given.
+def option_group(options: Sequence[Decorator], into: str, build: Callable) -> Decorator:
+    """A decorator adding ``options`` to a command, in the order given, whose values the command
+    receives as the one argument ``into``, ``build(**values)``.
 
     Args:
         options: ``click.option(...)`` decorators.
-        into: when given, the command receives ``build(**values)`` of the group's values as this
-            one argument instead of one argument per option.
+        into: the command's argument that receives the record.
         build: makes the record from the group's values (keyword arguments named as click
             names the options); errors it raises reach the user as those of the command.
     """
-    keys = [_parameter_name(option) for option in options] if into is not None else []
+    keys = [_parameter_name(option) for option in options]
 
     def decorate(command: Callable) -> Callable:
-        target = command
-        if into is not None:
-            @functools.wraps(command)
-            def target(*args, **kwargs):
-                values = {key: kwargs.pop(key) for key in keys}
-                return command(*args, **{into: build(**values)}, **kwargs)
+        @functools.wraps(command)
+        def with_record(*args, **kwargs):
+            values = {key: kwargs.pop(key) for key in keys}
+            return command(*args, **{into: build(**values)}, **kwargs)
 
         for option in reversed(options):
-            target = option(target)
-        return target
+            with_record = option(with_record)
+        return with_record
 
     return decorate
 
@@ -145,9 +143,10 @@ def seed_option(help: str = "Seed of every random split.") -> Decorator:
 
 def workers_option(default: int | None = 2) -> Decorator:
     """``--workers``, worker processes (``default`` None: all cores)."""
-    text = "Worker processes (results do not depend on it)." if default is not None else \
-        "Worker processes (default: all cores)."
-    return click.option("--workers", default=default, show_default=default is not None, type=int, help=text)
+    if default is None:
+        return click.option("--workers", default=None, type=int, help="Worker processes (default: all cores).")
+    return click.option("--workers", default=default, show_default=True, type=int,
+                        help="Worker processes (results do not depend on it).")
 
 
 # -- object and hand ---------------------------------------------------------------------------
