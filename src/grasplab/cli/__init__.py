@@ -30,7 +30,7 @@ SIM_COMMANDS = {
 
 #: The packages of ``grasplab[sim]``: a command module that fails to import one of them is
 #: replaced by stand-ins.
-SIM_PACKAGES = ("mujoco", "trimesh", "coacd", "networkx", "mink")
+SIM_PACKAGES = ("mujoco", "trimesh", "networkx", "coacd", "PIL")
 
 INSTALL_SIM = "pip install 'grasplab[sim]'"
 
