@@ -1,11 +1,21 @@
 """Rigid transforms with unit quaternions in MuJoCo's order (w, x, y, z).
 
-Pure numpy; no MuJoCo here so that every layer (metrics included) can use it.
+The one convention of grasplab: a quaternion is ``(w, x, y, z)``, scalar first, as MuJoCo
+stores ``body_quat``, ``xquat`` and ``mocap_quat``; a pose is a position (3,) [m] and such a
+unit quaternion; ``quat_mul(a, b)`` applies ``b`` first, then ``a`` (Hamilton product), and a
+rotation matrix's columns are the rotated frame's axes.
+
+The quaternion maths is scipy's :class:`scipy.spatial.transform.Rotation`, which stores
+quaternions scalar-last (x, y, z, w) by default; every conversion here passes
+``scalar_first=True`` explicitly, so no quaternion in scalar-last order leaves this module.
+Rotation normalises what it is given, so the functions take any nonzero quaternion and return
+unit ones. No MuJoCo here, so that every layer (metrics included) can use it.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from grasplab.errors import GeometryError
 
@@ -39,34 +49,32 @@ def quat_normalize(q: np.ndarray) -> np.ndarray:
     return q / n
 
 
+def _rotation(q: np.ndarray) -> Rotation:
+    """scipy's rotation of w-x-y-z quaternion(s) (..., 4)."""
+    return Rotation.from_quat(quat_normalize(q), scalar_first=True)
+
+
+def _wxyz(r: Rotation) -> np.ndarray:
+    """The w-x-y-z quaternion(s) of a rotation, sign as composed (not made canonical)."""
+    return r.as_quat(canonical=False, scalar_first=True)
+
+
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product ``a * b`` (apply ``b`` first, then ``a``).
+    """Product ``a * b`` of unit quaternions (apply ``b`` first, then ``a``).
 
     Args:
-        a, b: (..., 4) float, w-x-y-z.
+        a, b: (..., 4) float, w-x-y-z (broadcast against each other).
 
     Returns:
-        (..., 4) float.
+        (..., 4) float, unit.
     """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    return _wxyz(_rotation(a) * _rotation(b))
 
 
 def quat_conj(q: np.ndarray) -> np.ndarray:
-    """Conjugate (the inverse of a unit quaternion). q: (..., 4)."""
-    q = np.asarray(q, dtype=float)
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+    """Inverse rotation (the conjugate of a unit quaternion). q: (..., 4) w-x-y-z; unit out."""
+    return _wxyz(_rotation(q).inv())
 
 
 def quat_to_mat(q: np.ndarray) -> np.ndarray:
@@ -78,18 +86,11 @@ def quat_to_mat(q: np.ndarray) -> np.ndarray:
     Returns:
         (3, 3) float; columns are the rotated frame's axes.
     """
-    w, x, y, z = quat_normalize(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return _rotation(q).as_matrix()
 
 
 def mat_to_quat(r: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w >= 0) of a rotation matrix (Shepperd's method).
+    """Unit quaternion (w >= 0) of a rotation matrix.
 
     Args:
         r: (3, 3) float, a proper rotation.
@@ -97,37 +98,22 @@ def mat_to_quat(r: np.ndarray) -> np.ndarray:
     Returns:
         (4,) float, w-x-y-z.
     """
-    r = np.asarray(r, dtype=float)
-    tr = np.trace(r)
-    if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        q = np.array([0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s])
-    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = np.array([(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s])
-    elif r[1, 1] > r[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = np.array([(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s])
-    else:
-        s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = np.array([(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s])
-    q = q / np.linalg.norm(q)
+    q = _wxyz(Rotation.from_matrix(np.array(r, dtype=float)))
     return q if q[0] >= 0 else -q
 
 
 def quat_from_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Quaternion rotating by ``angle`` [rad] about ``axis`` (3,), any length > 0."""
+    """Quaternion (4,) w-x-y-z rotating by ``angle`` [rad] about ``axis`` (3,), any length > 0."""
     axis = np.asarray(axis, dtype=float)
     n = np.linalg.norm(axis)
     if n < 1e-12:
         raise GeometryError("rotation axis has zero length")
-    axis = axis / n
-    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+    return _wxyz(Rotation.from_rotvec(axis / n * float(angle)))
 
 
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate vectors ``v`` (3,) or (n, 3) by the unit quaternion ``q`` (4,)."""
-    return np.asarray(v, dtype=float) @ quat_to_mat(q).T
+    return _rotation(q).apply(np.array(v, dtype=float))  # a copy: scipy refuses read-only arrays
 
 
 def compose(p1, q1, p2, q2):
@@ -140,18 +126,17 @@ def compose(p1, q1, p2, q2):
     Returns:
         (p, q): (3,) metres and (4,) w-x-y-z.
     """
-    p = np.asarray(p1, dtype=float) + quat_rotate(q1, p2)
-    q = quat_normalize(quat_mul(q1, q2))
-    return p, q
+    r1 = _rotation(q1)
+    p = np.asarray(p1, dtype=float) + r1.apply(np.array(p2, dtype=float))
+    return p, _wxyz(r1 * _rotation(q2))
 
 
 def invert(p, q):
-    """Inverse pose: returns (p', q') with ``T * T' = I``. p: (3,) m, q: (4,)."""
-    qi = quat_conj(quat_normalize(q))
-    return -quat_rotate(qi, p), qi
+    """Inverse pose: returns (p', q') with ``T * T' = I``. p: (3,) m, q: (4,) w-x-y-z."""
+    ri = _rotation(q).inv()
+    return -ri.apply(np.array(p, dtype=float)), _wxyz(ri)
 
 
 def quat_angle(q1, q2) -> float:
     """Rotation angle [rad, 0..pi] between two orientations (4,) w-x-y-z."""
-    d = abs(float(np.dot(quat_normalize(q1), quat_normalize(q2))))
-    return 2.0 * float(np.arccos(min(1.0, d)))
+    return float((_rotation(q1).inv() * _rotation(q2)).magnitude())

@@ -19,15 +19,13 @@ import mujoco
 import numpy as np
 
 from grasplab.errors import HandError
+from grasplab.geometry.transforms import quat_from_axis_angle
 from grasplab.hands.base import ClosingJoint, Hand, SpreadJoint
 
 __all__ = ["BarrettHand", "barrett_hand"]
 
 _FINGERS = ("f1", "f2", "f3")
-
-
-def _quat_z(angle: float) -> list[float]:
-    return [float(np.cos(angle / 2)), 0.0, 0.0, float(np.sin(angle / 2))]
+_Z = (0.0, 0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -100,6 +98,12 @@ class BarrettHand(Hand):
                 out[f"{f}_dist"] = float(np.clip(self.coupling * v, *self.distal_range))
         return out
 
+    def _flexion_joint(self, body, name: str, limits: tuple) -> None:
+        """A finger joint: a hinge about the link's -y (positive angles close the finger onto the
+        palm's axis), limited to ``limits`` [rad], with the finger drive's damping and armature."""
+        body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, -1, 0], range=list(limits),
+                       damping=self.joint_damping, armature=self.joint_armature)
+
     def build_spec(self) -> mujoco.MjSpec:
         spec = mujoco.MjSpec()
         spec.modelname = "barrett_bh8_282"
@@ -119,11 +123,11 @@ class BarrettHand(Hand):
         for f in _FINGERS:
             if f == "f3":
                 # fixed finger: knuckle frame turned so its +x points to +y (outwards)
-                base = palm.add_frame(pos=[0, self.knuckle_offset, self.knuckle_height], quat=_quat_z(np.pi / 2))
+                base = palm.add_frame(pos=[0, self.knuckle_offset, self.knuckle_height], quat=quat_from_axis_angle(_Z, np.pi / 2).tolist())
                 parent, where = palm, base
             else:
                 sx = -1.0 if f == "f1" else 1.0
-                knuckle = palm.add_body(name=f"{f}_knuckle", pos=[sx * self.spread_offset, 0, 0], quat=_quat_z(-np.pi / 2))
+                knuckle = palm.add_body(name=f"{f}_knuckle", pos=[sx * self.spread_offset, 0, 0], quat=quat_from_axis_angle(_Z, -np.pi / 2).tolist())
                 knuckle.add_joint(
                     name=f"{f}_spread",
                     type=mujoco.mjtJoint.mjJNT_HINGE,
@@ -144,25 +148,11 @@ class BarrettHand(Hand):
             pos = [self.knuckle_offset, 0, self.knuckle_height] if where is None else [0, 0, 0]
             holder = parent if where is None else where
             prox = holder.add_body(name=f"{f}_proximal", pos=pos)
-            prox.add_joint(
-                name=f"{f}_prox",
-                type=mujoco.mjtJoint.mjJNT_HINGE,
-                axis=[0, -1, 0],
-                range=list(self.proximal_range),
-                damping=self.joint_damping,
-                armature=self.joint_armature,
-            )
+            self._flexion_joint(prox, f"{f}_prox", self.proximal_range)
             prox.add_geom(name=f"{f}_proximal", type=cap, fromto=[0, 0, 0, 0, 0, self.proximal_length], size=[r, 0, 0],
                           mass=self.proximal_mass, rgba=[0.2, 0.3, 0.7, 1])
             dist = prox.add_body(name=f"{f}_distal", pos=[0, 0, self.proximal_length])
-            dist.add_joint(
-                name=f"{f}_dist",
-                type=mujoco.mjtJoint.mjJNT_HINGE,
-                axis=[0, -1, 0],
-                range=list(self.distal_range),
-                damping=self.joint_damping,
-                armature=self.joint_armature,
-            )
+            self._flexion_joint(dist, f"{f}_dist", self.distal_range)
             dist.add_geom(name=f"{f}_distal", type=cap, fromto=[0, 0, 0, 0, 0, self.distal_length], size=[r * 0.9, 0, 0],
                           mass=self.distal_mass, rgba=[0.2, 0.3, 0.7, 1])
             dist.add_site(name=f"{f}_tip", pos=[0, 0, self.distal_length], size=[0.004, 0, 0])
