@@ -124,3 +124,20 @@ def test_grasp_table_errors(tmp_path):
         read_grasps(p)
     p.write_text("grasp_id,object,x,y,z,qw,qx,qy,qz,spread\na,can,10,0,0,1,0,0,0,0\n")
     assert read_grasps(p, units="mm")[0].position[0] == pytest.approx(0.01)
+
+
+def test_grasp_from_row_inverts_to_row():
+    g = Grasp("g", "soda_can", [0.01, -0.02, 0.1], [0.5, 0.5, -0.5, 0.5], spread=0.4, preshape=(0.1, 0.2, 0.3))
+    assert Grasp.from_row(g.to_row()) == g
+    row = g.to_row()
+    assert Grasp.from_row({**row, "preshape": float("nan")}).preshape is None  # an empty Parquet/CSV cell
+    assert Grasp.from_row({k: v for k, v in row.items() if k != "preshape"}).preshape is None
+    assert Grasp.from_row({**row, "preshape": [0.1, 0.2, 0.3]}) == g
+    mm = Grasp.from_row({**row, "x": 10.0, "y": -20.0, "z": 100.0}, scale=0.001)
+    assert np.allclose(mm.position, g.position)
+    with pytest.raises(HandError, match=r"^grasp 'g': lacks columns \['qz'\]"):
+        Grasp.from_row({k: v for k, v in row.items() if k != "qz"})
+    with pytest.raises(HandError, match="^table row 3: non-numeric"):
+        Grasp.from_row({**row, "x": "left"}, where="table row 3")
+    with pytest.raises(HandError, match="preshape 'a;b'"):
+        Grasp.from_row({**row, "preshape": "a;b"})

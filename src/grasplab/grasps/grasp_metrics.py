@@ -45,7 +45,6 @@ from scipy.spatial import cKDTree
 from grasplab.errors import DataError, GraspLabError
 from grasplab.geometry import ObjectModel, get_object
 from grasplab.hands import GRASP_COLUMNS, Grasp, Hand, get_hand, read_grasps
-from grasplab.hands.grasp import _parse_preshape
 from grasplab.metrics import (
     METRIC_NAMES,
     EnergySamples,
@@ -210,10 +209,7 @@ def _as_grasps(grasps, obj_name: str) -> tuple[list[Grasp], pd.DataFrame]:
         rows = grasps.to_dict("records")
         out = []
         for i, r in enumerate(rows):
-            out.append(Grasp(id=str(r.get("grasp_id", i)), object=str(r.get("object", obj_name)),
-                             position=[r["x"], r["y"], r["z"]], quaternion=[r["qw"], r["qx"], r["qy"], r["qz"]],
-                             spread=float(r.get("spread", 0.0)),
-                             preshape=_parse_preshape(r.get("preshape"), f"row {i + 1}")))
+            out.append(Grasp.from_row({"grasp_id": i, "object": obj_name, "spread": 0.0, **r}, f"row {i + 1}"))
         return out, grasps.reset_index(drop=True).copy()
     gl = list(grasps)
     return gl, pd.DataFrame([g.to_row() for g in gl], columns=list(GRASP_COLUMNS))

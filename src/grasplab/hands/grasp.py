@@ -10,6 +10,7 @@ likely not a quaternion at all, e.g. Euler angles or a column shifted).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,6 +96,34 @@ class Grasp:
     def __hash__(self):
         return hash((self.id, self.object, self.spread, self.preshape, self.position.tobytes(), self.quaternion.tobytes()))
 
+    @classmethod
+    def from_row(cls, row: Mapping, where: str = "", scale: float = 1.0) -> "Grasp":
+        """A grasp from a table row: the inverse of :meth:`to_row`.
+
+        Args:
+            row: a mapping with the keys :data:`GRASP_COLUMNS` (``preshape`` optional: missing,
+                None, NaN or "" is no preshape; else ``;``-separated numbers or a sequence).
+            where: where the row comes from, for error messages (default: the grasp id).
+            scale: [m per unit] factor of x, y, z (0.001 for a table in millimetres).
+
+        Raises:
+            HandError: a missing column or a bad value (the message starts with ``where``).
+        """
+        where = where or f"grasp {row.get('grasp_id')!r}"
+        missing = [c for c in GRASP_COLUMNS[:-1] if c not in row]
+        if missing:
+            raise HandError(f"{where}: lacks columns {missing}; needs {list(GRASP_COLUMNS)}")
+        try:
+            vals = {c: float(row[c]) for c in ("x", "y", "z", "qw", "qx", "qy", "qz", "spread")}
+        except (TypeError, ValueError) as exc:
+            raise HandError(f"{where}: non-numeric value ({exc})") from None
+        return cls(
+            id=str(row["grasp_id"]), object=str(row["object"]),
+            position=np.array([vals["x"], vals["y"], vals["z"]]) * scale,
+            quaternion=np.array([vals["qw"], vals["qx"], vals["qy"], vals["qz"]]),
+            spread=vals["spread"], preshape=_parse_preshape(row.get("preshape"), where),
+        )
+
     def to_row(self) -> dict:
         """A table row (see :data:`GRASP_COLUMNS`); preshape as ``;``-separated text."""
         return {
@@ -107,7 +136,8 @@ class Grasp:
         }
 
 
-def _parse_preshape(val, where: str):
+def _parse_preshape(val, where: str) -> tuple | None:
+    """A preshape cell as numbers: None, NaN or "" is none; text is ``;``- or ``,``-separated."""
     if val is None:
         return None
     if isinstance(val, float) and np.isnan(val):
@@ -157,16 +187,7 @@ def read_grasps(path: str | Path, units: str = "m") -> list[Grasp]:
     grasps, seen = [], set()
     for i, row in enumerate(df.to_dict("records")):
         where = f"{path.name} row {i + 1} (grasp {row['grasp_id']!r})"
-        try:
-            vals = {c: float(row[c]) for c in ("x", "y", "z", "qw", "qx", "qy", "qz", "spread")}
-        except (TypeError, ValueError) as exc:
-            raise HandError(f"{where}: non-numeric value ({exc})") from None
-        g = Grasp(
-            id=str(row["grasp_id"]), object=str(row["object"]),
-            position=np.array([vals["x"], vals["y"], vals["z"]]) * scale,
-            quaternion=np.array([vals["qw"], vals["qx"], vals["qy"], vals["qz"]]),
-            spread=vals["spread"], preshape=_parse_preshape(row.get("preshape"), where),
-        )
+        g = Grasp.from_row(row, where, scale)
         if g.id in seen:
             raise HandError(f"{where}: duplicate grasp id {g.id!r}")
         seen.add(g.id)
