@@ -18,32 +18,32 @@ class AnalysisSettings:
     Attributes:
         repeats: stratified 80/20 splits for Tables 3 and 4 (paper: 100).
         curve_repeats: splits per point of the PCA and learning curves (each point refits).
+        learning_sizes: training sizes of the learning curve; empty → chosen from the table.
         test_size: fraction held out per split.
         seed: seed of every split.
         alpha: t-test significance level.
         welch: Welch's t-test instead of Student's pooled t-test.
+        fpr_levels: FPR operating levels.
         inference: GP inference ("laplace" or "ep").
         likelihood: GP likelihood ("probit" or "logit").
-        fpr_levels: FPR operating levels.
         binomial: also evaluate the successes-out-of-trials GP where counts exist.
         n_jobs: worker processes for the splits (results do not depend on it).
-        learning_sizes: training sizes of the learning curve; empty → chosen from the table.
         curve_metric: the feature whose threshold classifier the learning curve compares the GP
             with (goins-2016 Fig. 7 uses grasp energy); None → the metric of highest AUC.
     """
 
     repeats: int = 100
     curve_repeats: int = 20
+    learning_sizes: tuple[int, ...] = ()
     test_size: float = 0.2
     seed: int = 0
     alpha: float = 0.05
     welch: bool = False
+    fpr_levels: tuple[float, ...] = (0.05, 0.10, 0.15)
     inference: str = "laplace"
     likelihood: str = "probit"
-    fpr_levels: tuple[float, ...] = (0.05, 0.10, 0.15)
     binomial: bool = True
     n_jobs: int = 1
-    learning_sizes: tuple[int, ...] = ()
     curve_metric: str | None = None
 
     def __post_init__(self) -> None:

@@ -35,7 +35,7 @@ from grasplab.evaluate.results import HoldoutResult
 from grasplab.learn.gp import BinomialGPClassifier
 from grasplab.learn.pipeline import PipelineSpec, make_pipeline
 from grasplab.learn.threshold import ThresholdClassifier
-from grasplab.util import Progress, atomic_write, ordered_map, stage_progress
+from grasplab.util import Progress, atomic_write, ordered_map
 
 __all__ = ["run_analysis"]
 
@@ -85,8 +85,11 @@ def run_analysis(table: ExperienceTable, settings: AnalysisSettings, out_dir, pr
     timings: dict[str, float] = {}
     clock = time.perf_counter()
 
-    def stage(name):
-        return stage_progress(progress, name)
+    def stage(name: str) -> Progress | None:
+        """``progress`` with the evaluator's stage name replaced by ``name`` (one bar per model)."""
+        if progress is None:
+            return None
+        return lambda _stage, done, total: progress(name, done, total)
 
     def lap(name):
         nonlocal clock
