@@ -9,13 +9,14 @@ import pandas as pd
 import pytest
 
 from grasplab.experiments.goins import paper
+from grasplab.experiments.goins.records import ImprovementEntry, StudySummary
 from grasplab.experiments.goins.report import comparison_tables, improvement_table, write_goins_report
 from grasplab.experiments.goins.verdicts import CLAIMS, verdicts
 
 
-def run_summary(analysis: dict, **extra) -> dict:
+def run_summary(analysis: dict, **extra) -> StudySummary:
     objects = ["pitcher", "remote_control"]
-    return {
+    return StudySummary.from_dict({
         "settings": {"quick": False, "seed": 3, "objects": objects, "trials": 10, "hand": "barrett",
                      "grasps_per_object": {"pitcher": 30, "remote_control": 20}},
         "timings": {"sample": 1.0, "analysis": 2.0},
@@ -24,9 +25,9 @@ def run_summary(analysis: dict, **extra) -> dict:
                    "grasps_in_table": 48, "grasps_in_table_per_object": {"pitcher": 29, "remote_control": 19},
                    "excluded_no_trials": 1, "excluded_nan_metrics": 1, "trial_outcomes": {"success": 300},
                    "good": 30, "percent_good": 62.5, "percent_good_per_object": {"pitcher": 70.0, "remote_control": 50.0}},
-        "verdicts": verdicts(analysis),
+        "verdicts": [v.to_dict() for v in verdicts(analysis)],
         **extra,
-    }
+    })
 
 
 def _text(html: str) -> str:
@@ -44,15 +45,15 @@ def test_verdict_section_reflects_the_numbers(tmp_path, paper_summary):
     s = run_summary(analysis)
     write_goins_report(tmp_path, s, analysis)
     html = (tmp_path / "report.html").read_text()
-    n_hold = sum(v["holds"] is True for v in s["verdicts"])
+    n_hold = sum(v.holds is True for v in s.verdicts)
     assert n_hold < len(CLAIMS)
     assert f"{n_hold} of {len(CLAIMS)} claims hold." in html
-    assert html.count("&#10008; does not hold") == sum(v["holds"] is False for v in s["verdicts"])
+    assert html.count("&#10008; does not hold") == sum(v.holds is False for v in s.verdicts)
     assert "best single-metric AUC: skewness 0.900" in _text(html)
     assert (tmp_path / "figures" / "fig5_operating_points.png").stat().st_size > 0
     assert (tmp_path / "figures" / "fig7_vs_paper.png").stat().st_size > 0
     v = pd.read_csv(tmp_path / "verdicts.csv")
-    assert list(v["holds"]) == [d["holds"] for d in s["verdicts"]]
+    assert list(v["holds"]) == [d.holds for d in s.verdicts]
 
 
 def test_tables_pair_paper_and_run(tmp_path, paper_summary):
@@ -79,7 +80,7 @@ def test_missing_parts_are_said(tmp_path, paper_summary):
     analysis = paper_summary
     del analysis["pca"]
     write_goins_report(tmp_path, run_summary(analysis, settings={
-        **run_summary(analysis)["settings"], "quick": True, "quick_reduced": "grasps 180 instead of 522"}), analysis)
+        **run_summary(analysis).settings, "quick": True, "quick_reduced": "grasps 180 instead of 522"}), analysis)
     text = _text((tmp_path / "report.html").read_text())
     assert "--quick run: grasps 180 instead of 522" in text
     assert "Fewer than two significant metrics: no PCA." in text
@@ -90,7 +91,9 @@ def test_missing_parts_are_said(tmp_path, paper_summary):
 def test_improvement_table_accepts_the_study_output():
     entry = {"n": 10, "score_before": 0.4, "score_after": 0.7, "success_before": 0.5, "success_after": 0.6,
              "improved": 5}
-    for form in ({"pso": entry}, {"improvement": {"pso": entry}, "settings": {}}):
+    typed = {"pso": ImprovementEntry.from_dict(entry)}
+    assert typed["pso"].to_dict() == entry  # fields an entry was written without stay out of its JSON
+    for form in ({"pso": entry}, {"improvement": {"pso": entry}, "settings": {}}, typed):
         t = improvement_table(form)
         assert list(t.columns) == ["quantity", "paper", "pso"]
         assert list(t["pso"]) == pytest.approx([10, 0.4, 0.7, 0.5, 0.6, 0.5])

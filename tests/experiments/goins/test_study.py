@@ -11,10 +11,11 @@ import pandas as pd
 import pytest
 
 from grasplab.errors import GraspLabError
-from grasplab.experiments.goins.verdicts import IMPROVEMENT_CLAIMS, improvement_verdicts, verdicts
+from grasplab.experiments.goins.records import StudySummary
 from grasplab.experiments.goins.study import load_design, reproduce_goins
-from grasplab.grasps import sample_grasps
+from grasplab.experiments.goins.verdicts import IMPROVEMENT_CLAIMS, improvement_verdicts, verdicts
 from grasplab.geometry import builtin_object
+from grasplab.grasps import sample_grasps
 from grasplab.hands import barrett_hand
 from grasplab.sim.autograsp import AutoGrasper
 
@@ -55,11 +56,12 @@ def test_sampler_is_deterministic_and_collision_free(hand):
 def test_every_stage_writes_consistent_artifacts(run):
     out, s = run
     for name in ("grasps.parquet", "metrics.parquet", "summary.json", "analysis/summary.json", "report.html",
-                 "analysis/report.html", "sim/martini_glass/run.json", "figures/table4_auc.png",
+                 "analysis/report.html", "sim/martini_glass/_run.json", "figures/table4_auc.png",
                  "figures/fig5_operating_points.png", "figures/fig7_vs_paper.png", *TABLES):
         assert (out / name).stat().st_size > 0, name
     disk = json.loads((out / "summary.json").read_text())
-    assert disk == json.loads(json.dumps(s, default=float))
+    assert isinstance(s, StudySummary) and disk == json.loads(json.dumps(s.to_dict(), default=float))
+    assert StudySummary.from_dict(disk).to_dict() == disk  # summary.json reads back to the same record
     assert set(disk["timings"]) == {"sample", "metrics", "simulate", "table", "analysis", "improvement", "report"}
     assert disk["skipped"] == []
 
@@ -104,7 +106,7 @@ def test_every_stage_writes_consistent_artifacts(run):
     assert "Table 5" in html and "Not run" not in html.split("Table 5")[1].split("Beyond the paper")[0]
 
     # the verdicts are those of the analysis and study numbers, in the summary, the CSV and the page
-    assert disk["verdicts"] == verdicts(analysis) + improvement_verdicts(imp)
+    assert disk["verdicts"] == [v.to_dict() for v in verdicts(analysis) + improvement_verdicts(s.improvement)]
     assert len(disk["verdicts"]) == len(verdicts(analysis)) + len(IMPROVEMENT_CLAIMS)
     v = pd.read_csv(out / "verdicts.csv", keep_default_na=False)
     assert list(v["claim"]) == [d["claim"] for d in disk["verdicts"]]
@@ -120,8 +122,8 @@ def test_rerun_refuses_then_resumes_everything(run):
     with pytest.raises(GraspLabError, match="other settings"):
         reproduce_goins(out, workers=2, resume=True, **{**TINY, "trials": 3})
     again = reproduce_goins(out, resume=True, workers=2, **TINY)
-    assert again["skipped"] == ["sample", "metrics", "simulate", "table", "analysis", "improvement"]
-    assert again["sample"] == s["sample"] and again["verdicts"] == s["verdicts"]
+    assert again.skipped == ("sample", "metrics", "simulate", "table", "analysis", "improvement")
+    assert again.sample == s.sample and again.verdicts == s.verdicts and again.improvement == s.improvement
 
 
 def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
@@ -132,11 +134,11 @@ def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
     (out / "improvement" / "improvement.json").write_text(json.dumps({"improvement": {"alg1": entry}}))
     s = reproduce_goins(out, resume=True, workers=2, **TINY)
     html = (out / "report.html").read_text()
-    assert s["improvement"] == {"alg1": entry} and "Not run: this run" not in html
+    assert s.to_dict()["improvement"] == {"alg1": entry} and "Not run: this run" not in html
     t5 = pd.read_csv(out / "paper_table5.csv")
     np.testing.assert_allclose(t5["paper"], [32, 0.39, 0.68, 0.61, 0.83, 1 / 3])
     np.testing.assert_allclose(t5["alg1"], [8, 0.3, 0.6, 0.5, 0.45, 0.25])
-    assert [v["holds"] for v in s["verdicts"][-3:]] == [True, False, True]  # score up, success down, 2 of 8
+    assert [v.holds for v in s.verdicts[-3:]] == [True, False, True]  # score up, success down, 2 of 8
 
 
 def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monkeypatch):
@@ -151,7 +153,8 @@ def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monke
     shutil.copytree(run[0], out)
     shutil.rmtree(out / "improvement")
     s = reproduce_goins(out, resume=True, workers=2, **TINY)
-    assert "improvement" not in s and "no grasp scores below" in s["improvement_error"]
+    assert s.improvement is None and "no grasp scores below" in s.improvement_error
+    assert "improvement" not in json.loads((out / "summary.json").read_text())
     assert "Not run: improvement_study: no grasp scores below" in (out / "report.html").read_text()
 
 
@@ -178,7 +181,7 @@ def test_killed_mid_stage_resumes_to_the_same_tables(run, tmp_path):
     assert not (out / "sim" / "done.json").exists() and not (out / "summary.json").exists()
     assert list((out / "sim" / "martini_glass").glob("shard-*.parquet"))  # some trials were kept
     s = reproduce_goins(out, resume=True, workers=2, **TINY)
-    assert s["skipped"] == ["sample", "metrics"]
+    assert s.skipped == ("sample", "metrics")
     for name in TABLES:
         pd.testing.assert_frame_equal(pd.read_csv(out / name), pd.read_csv(ref / name), obj=name)
 
@@ -192,8 +195,8 @@ def test_imported_grasps_run_like_sampled_ones(run, tmp_path):
     out = tmp_path / "imported"
     s = reproduce_goins(out, grasps_file=path, workers=2,
                         **{k: v for k, v in TINY.items() if k not in ("grasps", "objects")})
-    assert s["settings"]["objects"] == list(TINY["objects"]) and "sampler" not in s["settings"]
-    assert s["settings"]["grasps_per_object"] == {"martini_glass": 15, "soap_dispenser": 15}
+    assert s.settings["objects"] == list(TINY["objects"]) and "sampler" not in s.settings
+    assert s.settings["grasps_per_object"] == {"martini_glass": 15, "soap_dispenser": 15}
     pd.testing.assert_frame_equal(pd.read_csv(out / "experience.csv"), pd.read_csv(ref / "experience.csv"))
     assert "Grasps imported from" in (out / "report.html").read_text()
     # the same table in millimetres reads as the same poses

@@ -7,12 +7,15 @@ import pytest
 
 from grasplab.errors import GraspLabError
 from grasplab.experiments.goins.verdicts import CLAIMS, cumulative_variance_line_correlation, verdicts
+from grasplab.experiments.records import Verdict
 
 
 def decided(summary) -> dict:
     out = verdicts(summary)
-    assert [set(v) for v in out] == [{"claim", "holds", "evidence"}] * len(CLAIMS)
-    return dict(zip(CLAIMS, (v["holds"] for v in out)))
+    assert all(isinstance(v, Verdict) for v in out) and len(out) == len(CLAIMS)
+    assert [set(v.to_dict()) for v in out] == [{"claim", "holds", "evidence"}] * len(CLAIMS)
+    assert [Verdict.from_dict(v.to_dict()) for v in out] == out  # the JSON form round-trips
+    return dict(zip(CLAIMS, (v.holds for v in out)))
 
 
 def test_the_papers_own_numbers_make_every_finding_hold(paper_summary):
@@ -70,14 +73,14 @@ def test_missing_numbers_leave_a_finding_undecided(key, change, paper_summary):
 def test_evidence_quotes_the_numbers(paper_summary):
     s = paper_summary
     _gp(s, "GP significant")["tpr_at"]["0.05"] = [0.1234, 0.0456]
-    text = verdicts(s)[CLAIMS.index("gp_tpr5_beats_metrics")]["evidence"]
+    text = verdicts(s)[CLAIMS.index("gp_tpr5_beats_metrics")].evidence
     assert "0.123 ± 0.046" in text and "grasp_energy" in text
 
 
 def test_reference_other_than_energy_is_said(paper_summary):
     s = paper_summary
     s["learning_curves"][1].update(name="skewness threshold", metric="skewness")
-    assert "not grasp energy" in verdicts(s)[CLAIMS.index("gp_overtakes_300")]["evidence"]
+    assert "not grasp energy" in verdicts(s)[CLAIMS.index("gp_overtakes_300")].evidence
 
 
 def test_incomplete_summary_is_an_error():

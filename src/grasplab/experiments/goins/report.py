@@ -22,6 +22,7 @@ import pandas as pd
 
 from grasplab.data import write_frame
 from grasplab.experiments.goins import paper
+from grasplab.experiments.goins.records import ImprovementEntry, StudySummary
 from grasplab.experiments.goins.verdicts import cumulative_variance_line_correlation
 from grasplab.report import figures
 from grasplab.report.html import HtmlReport
@@ -48,16 +49,16 @@ def _tpr(entry: dict | None, level: str, k: int = 0) -> float:
     return float(entry["tpr_at"][level][k])
 
 
-def sample_table(summary: dict) -> pd.DataFrame:
+def sample_table(summary: StudySummary) -> pd.DataFrame:
     """Grasps per object, paper (Fig. 2) beside the run, with the run's % good per object."""
-    s = summary["sample"]
+    s = summary.sample
     rows = []
-    for obj, n in s["grasps_per_object"].items():
+    for obj, n in s.grasps_per_object.items():
         rows.append({"object": obj, "grasps_paper": paper.SAMPLE["grasps_per_object"].get(PAPER_OBJECT.get(obj, obj), NAN),
-                     "grasps_sim": int(n), "grasps_in_table_sim": int(s.get("grasps_in_table_per_object", {}).get(obj, n)),
-                     "percent_good_sim": float(s["percent_good_per_object"].get(obj, NAN))})
-    rows.append({"object": "all", "grasps_paper": paper.SAMPLE["grasps"], "grasps_sim": int(s["grasps_sampled"]),
-                 "grasps_in_table_sim": int(s["grasps_in_table"]), "percent_good_sim": float(s["percent_good"])})
+                     "grasps_sim": int(n), "grasps_in_table_sim": int(s.grasps_in_table_per_object.get(obj, n)),
+                     "percent_good_sim": float(s.percent_good_per_object.get(obj, NAN))})
+    rows.append({"object": "all", "grasps_paper": paper.SAMPLE["grasps"], "grasps_sim": int(s.grasps_sampled),
+                 "grasps_in_table_sim": int(s.grasps_in_table), "percent_good_sim": float(s.percent_good)})
     frame = pd.DataFrame(rows)
     frame.insert(4, "percent_good_paper", [NAN] * (len(rows) - 1) + [paper.SAMPLE["percent_good"]])
     return frame
@@ -138,17 +139,17 @@ def learning_table(analysis: dict) -> pd.DataFrame | None:
                          "gp_ahead_sim": np.asarray(gp["auc_mean"]) > np.asarray(th["auc_mean"])})
 
 
-def paper_numbers(summary: dict, analysis: dict) -> pd.DataFrame:
+def paper_numbers(summary: StudySummary, analysis: dict) -> pd.DataFrame:
     """Single numbers the paper states in its text, each beside the run's."""
-    s = summary["sample"]
+    s = summary.sample
     sig = _model(analysis, "significant")
     by = {m["metric"]: m for m in analysis["screen"]}
     energy = by.get("grasp_energy")
     rows = [
-        ("grasps", "§3.1, Fig. 2", paper.SAMPLE["grasps"], s["grasps_in_table"]),
-        ("trials per grasp", "§3.2", paper.SAMPLE["trials_per_grasp"], summary["settings"]["trials"]),
-        ("good grasps", "§4", paper.SAMPLE["good"], s["good"]),
-        ("% good", "§4", paper.SAMPLE["percent_good"], s["percent_good"]),
+        ("grasps", "§3.1, Fig. 2", paper.SAMPLE["grasps"], s.grasps_in_table),
+        ("trials per grasp", "§3.2", paper.SAMPLE["trials_per_grasp"], summary.settings["trials"]),
+        ("good grasps", "§4", paper.SAMPLE["good"], s.good),
+        ("% good", "§4", paper.SAMPLE["percent_good"], s.percent_good),
         ("significant metrics", "Table 3", sum(p < paper.TABLE3_ALPHA for p, *_ in paper.TABLE3.values()),
          sum(bool(m["significant"]) for m in analysis["screen"])),
         ("GP TPR at 5 % FPR", "§4.3, §5.1", paper.SEC51["gp_tpr"], _tpr(sig, "0.05")),
@@ -211,16 +212,18 @@ def beyond_tables(analysis: dict) -> dict[str, pd.DataFrame]:
 
 
 def improvement_entries(improvement: Mapping) -> dict[str, Mapping]:
-    """``{method: entry}`` from a run's ``improvement`` section.
+    """``{method: entry dict}`` from a run's ``improvement`` section.
 
-    Accepts ``improvement_study``'s return value (``{method: entry}``), its ``improvement.json``
-    document (that dict under ``"improvement"``), or one flat entry (named "search").
+    Accepts ``improvement_study``'s return value (``{method: ImprovementEntry}``), its JSON form
+    (``{method: entry dict}``), its ``improvement.json`` document (that dict under
+    ``"improvement"``), or one flat entry (named "search").
     """
     if "improvement" in improvement and isinstance(improvement["improvement"], Mapping):
         improvement = improvement["improvement"]
     if "score_before" in improvement or "n" in improvement:
         return {"search": improvement}
-    return {str(k): v for k, v in improvement.items() if isinstance(v, Mapping)}
+    return {str(k): v.to_dict() if isinstance(v, ImprovementEntry) else v for k, v in improvement.items()
+            if isinstance(v, (Mapping, ImprovementEntry))}
 
 
 def improvement_table(improvement: Mapping) -> pd.DataFrame:
@@ -247,7 +250,7 @@ def improvement_table(improvement: Mapping) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def comparison_tables(summary: dict, analysis: dict, rates: np.ndarray | None = None) -> dict[str, pd.DataFrame]:
+def comparison_tables(summary: StudySummary, analysis: dict, rates: np.ndarray | None = None) -> dict[str, pd.DataFrame]:
     """Every paper-vs-run table, keyed by its CSV stem (``paper_sample`` → ``paper_sample.csv``).
 
     Args:
@@ -261,14 +264,14 @@ def comparison_tables(summary: dict, analysis: dict, rates: np.ndarray | None = 
     t = {"paper_sample": sample_table(summary), "paper_numbers": paper_numbers(summary, analysis),
          "paper_table3": table3(analysis), "paper_table4": table4(analysis)}
     if rates is not None:
-        t["paper_success_rates"] = success_rate_table(rates, int(summary["settings"]["trials"]))
+        t["paper_success_rates"] = success_rate_table(rates, int(summary.settings["trials"]))
     for name, frame in (("paper_pca", pca_table(analysis)), ("paper_fig7", learning_table(analysis))):
         if frame is not None:
             t[name] = frame
     t.update(beyond_tables(analysis))
-    if summary.get("improvement"):
-        t["paper_table5"] = improvement_table(summary["improvement"])
-    t["verdicts"] = pd.DataFrame(summary["verdicts"], columns=["claim", "holds", "evidence"])
+    if summary.improvement:
+        t["paper_table5"] = improvement_table(summary.improvement)
+    t["verdicts"] = pd.DataFrame([v.to_dict() for v in summary.verdicts], columns=["claim", "holds", "evidence"])
     return t
 
 
@@ -321,7 +324,8 @@ def _figure(rep: HtmlReport, path: Path, caption: str) -> None:
         rep.add_note(f"figure {path.name} was not written by the analysis", kind="warning")
 
 
-def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates: np.ndarray | None = None) -> Path:
+def write_goins_report(out_dir: str | Path, summary: StudySummary, analysis: dict,
+                       rates: np.ndarray | None = None) -> Path:
     """Write the paper-vs-run CSVs and ``report.html`` into ``out_dir``.
 
     Args:
@@ -338,7 +342,7 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     tables = comparison_tables(summary, analysis, rates)
     for name, frame in tables.items():
         write_frame(frame, out / f"{name}.csv")
-    st, s = summary["settings"], summary["sample"]
+    st, s = summary.settings, summary.sample
 
     figs = out / "figures"
     figs.mkdir(exist_ok=True)
@@ -360,11 +364,11 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     fig5 = _fig5_points(analysis, figs / "fig5_operating_points.png")
     fig7 = _fig7_vs_paper(tables.get("paper_fig7"), figs / "fig7_vs_paper.png")
 
-    n_hold = sum(v["holds"] is True for v in summary["verdicts"])
-    n_not = sum(v["holds"] is False for v in summary["verdicts"])
+    n_hold = sum(v.holds is True for v in summary.verdicts)
+    n_not = sum(v.holds is False for v in summary.verdicts)
     rep = HtmlReport("goins-2016 reproduced in simulation",
-                     subtitle=f"{s['grasps_in_table']} grasps × {st['trials']} shake trials, {st['hand']}, "
-                              f"{len(st['objects'])} objects, seed {st['seed']}; {s['percent_good']:.1f} % good "
+                     subtitle=f"{s.grasps_in_table} grasps × {st['trials']} shake trials, {st['hand']}, "
+                              f"{len(st['objects'])} objects, seed {st['seed']}; {s.percent_good:.1f} % good "
                               f"(paper {paper.SAMPLE['percent_good']:.0f} %); {n_hold} findings hold, {n_not} do not")
     rep.add_paragraph(f"Every number of the study ({paper.CITATION}) that this run can be held against, the "
                       "paper's beside the simulation's. Paper values are transcribed in "
@@ -380,7 +384,7 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     rep.add_paragraph("Each finding of the paper decided from this run's numbers by the rule in its text "
                       "(docs/reproduce.md lists the rules). A finding that does not hold is a result: nothing in the "
                       "simulation was tuned to make one hold.")
-    rep.add_verdicts([(v["claim"], v["holds"], v["evidence"]) for v in summary["verdicts"]])
+    rep.add_verdicts([(v.claim, v.holds, v.evidence) for v in summary.verdicts])
 
     rep.add_heading("The grasp sample set (paper §3.1–3.2, Fig. 2)")
     rep.add_table(tables["paper_sample"], caption="Grasps per object (paper: Fig. 2; the paper gives % good only "
@@ -392,9 +396,8 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     if "paper_success_rates" in tables:
         rep.add_table(tables["paper_success_rates"], caption="Grasps per success rate (the histogram's numbers).",
                       float_format="{:.2f}")
-    excl = (f"{s['excluded_no_trials']} grasps without a feasible trial and {s['excluded_nan_metrics']} with "
-            f"missing metrics were left out; trial outcomes: {s['trial_outcomes']}.")
-    rep.add_paragraph(excl)
+    rep.add_paragraph(f"{s.excluded_no_trials} grasps without a feasible trial and {s.excluded_nan_metrics} with "
+                      f"missing metrics were left out; trial outcomes: {dict(s.trial_outcomes)}.")
     if st.get("sampler") and not st.get("grasps_file"):
         rep.add_note("The study's grasps were designed by 22 people; here a sampler stands in for them "
                      "(docs/protocols.md, \"Grasp sampler\"; its settings are in summary.json). A different share of "
@@ -448,8 +451,6 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
                       float_format="{:.3f}")
 
     rep.add_heading("GP-guided improvement (paper Table 5)")
-    # Filled by the improvement stage (grasplab.experiments.goins.improvement) through the run
-    # summary's "improvement" dict; see improvement_table for the keys.
     if "paper_table5" in tables:
         rep.add_table(tables["paper_table5"], caption="GP-guided grasp improvement: paper (Table 5) beside simulation.",
                       float_format="{:.3f}")
@@ -459,9 +460,11 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
                            f"path of the {fig4.stem[5:]} search whose P(good) rose most.")
         if (idir / "fig8.png").is_file():
             rep.add_figure(idir / "fig8.png", "Paper Fig. 8: grasps before and after improvement (rendered offscreen).")
-        rep.add_paragraph("Per seed and per object: improvement/report.html and improvement/improvement.json.")
-    elif summary.get("improvement_error"):
-        rep.add_note(f"Not run: {summary['improvement_error']}", kind="warning")
+        lost = ", ".join(f"{m} {e.excluded_trials}" for m, e in summary.improvement.items())
+        rep.add_paragraph(f"Success rates count executed trials only; trials left out (infeasible or sim_error): {lost}. "
+                          "Per seed and per object: improvement/report.html and improvement/improvement.json.")
+    elif summary.improvement_error:
+        rep.add_note(f"Not run: {summary.improvement_error}", kind="warning")
     else:
         rep.add_note("Not run: this run's summary has no improvement section (the GP-guided search of §3.6 is "
                      "grasplab.experiments.goins.improvement).")
@@ -484,11 +487,11 @@ def write_goins_report(out_dir: str | Path, summary: dict, analysis: dict, rates
     rep.add_key_values({"command settings": ", ".join(f"{k}={v}" for k, v in st.items()
                                                       if k not in ("sampler", "grasps_per_object", "objects")),
                         "objects": ", ".join(st["objects"]),
-                        **{f"time: {k} [s]": v for k, v in summary["timings"].items()},
+                        **{f"time: {k} [s]": v for k, v in summary.timings.items()},
                         "CPUs; load average (1, 5, 15 min) at start and at the report":
-                            f"{summary.get('machine', {}).get('cpus')}; {summary.get('machine', {}).get('load_at_start')}"
-                            f" → {summary.get('machine', {}).get('load_at_report')}",
-                        "stages reused from an earlier run": ", ".join(summary.get("skipped", [])) or "none"},
+                            f"{summary.machine.get('cpus')}; {summary.machine.get('load_at_start')}"
+                            f" → {summary.machine.get('load_at_report')}",
+                        "stages reused from an earlier run": ", ".join(summary.skipped) or "none"},
                        caption="Settings and time per stage.")
     rep.add_paragraph("Files: grasps.parquet, metrics.parquet, sim/ (one row per trial), experience.csv, analysis/ "
                       "(metrics.csv = Table 3, gp.csv = Table 4, figures), " +

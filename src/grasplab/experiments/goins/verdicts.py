@@ -1,12 +1,13 @@
 """The findings of goins-2016, decided from the numbers of a reproduction.
 
 :func:`verdicts` reads an analysis summary (``run_analysis``'s ``summary.json``) and returns
-one ``{claim, holds, evidence}`` per finding the paper states clearly. ``holds`` is True or
-False by the rule written next to each claim below (and in docs/reproduce.md), or None when the
-run lacks the numbers (e.g. no training size of 300 in a quick run). The rules compare means as
-the paper does (it reports means ± SE and no test between them); the evidence gives the SEs so a
-reader can judge the margin. Nothing here knows how the numbers were made, and nothing about the
-simulation is tuned to make a claim hold: a claim that does not hold is a result.
+one :class:`~grasplab.experiments.records.Verdict` (claim, holds, evidence) per finding the
+paper states clearly. ``holds`` is True or False by the rule written next to each claim below
+(and in docs/reproduce.md), or None when the run lacks the numbers (e.g. no training size of
+300 in a quick run). The rules compare means as the paper does (it reports means ± SE and no
+test between them); the evidence gives the SEs so a reader can judge the margin. Nothing here
+knows how the numbers were made, and nothing about the simulation is tuned to make a claim
+hold: a claim that does not hold is a result.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import numpy as np
 
 from grasplab.errors import GraspLabError
 from grasplab.experiments.goins import paper
+from grasplab.experiments.goins.records import ImprovementEntry
+from grasplab.experiments.records import Verdict
 
 __all__ = ["CLAIMS", "IMPROVEMENT_CLAIMS", "LINEARITY_TOLERANCE", "cumulative_variance_line_correlation",
            "improvement_verdicts", "verdicts"]
@@ -37,8 +40,17 @@ CLAIMS = (
 IMPROVEMENT_CLAIMS = ("improvement_raises_score", "improvement_raises_success", "improvement_one_in_three")
 
 
-def _v(key: str, claim: str, holds: bool | None, evidence: str) -> dict:
-    return {"key": key, "claim": claim, "holds": None if holds is None else bool(holds), "evidence": evidence}
+def _v(key: str, claim: str, holds: bool | None, evidence: str) -> tuple[str, Verdict]:
+    return key, Verdict(claim, None if holds is None else bool(holds), evidence)
+
+
+def _in_order(decided: list[tuple[str, Verdict]], keys: tuple[str, ...]) -> list[Verdict]:
+    """The verdicts of ``decided`` after checking they come in the order of ``keys`` (the order
+    readers and tests rely on)."""
+    got = tuple(k for k, _ in decided)
+    if got != keys:
+        raise GraspLabError(f"verdicts decided in the order {got}, expected {keys}")
+    return [v for _, v in decided]
 
 
 def _pm(mean: float, se: float) -> str:
@@ -84,7 +96,7 @@ def _curves(summary: dict) -> tuple[dict | None, dict | None]:
     return gp, th
 
 
-def verdicts(summary: dict) -> list[dict]:
+def verdicts(summary: dict) -> list[Verdict]:
     """The paper's findings decided from an analysis summary.
 
     Args:
@@ -94,8 +106,8 @@ def verdicts(summary: dict) -> list[dict]:
             optionally ``pca``, ``learning_curves``, ``leave_one_group_out``.
 
     Returns:
-        One ``{claim, holds, evidence}`` per entry of ``CLAIMS``, in that order; ``holds`` is
-        None where the numbers it needs are missing.
+        One :class:`~grasplab.experiments.records.Verdict` per entry of ``CLAIMS``, in that
+        order; ``holds`` is None where the numbers it needs are missing.
 
     Raises:
         GraspLabError: ``summary`` lacks ``screen``, ``models`` or ``settings``.
@@ -103,7 +115,7 @@ def verdicts(summary: dict) -> list[dict]:
     missing = [k for k in ("screen", "models", "settings") if k not in summary]
     if missing:
         raise GraspLabError(f"verdicts: the analysis summary lacks {missing}; it needs screen, models, settings")
-    out: list[dict] = []
+    out: list[tuple[str, Verdict]] = []
     alpha = float(summary["settings"].get("alpha", paper.TABLE3_ALPHA))
     screen = list(summary["screen"])
     by_metric = {s["metric"]: s for s in screen}
@@ -255,11 +267,10 @@ def verdicts(summary: dict) -> list[dict]:
         out.append(_v("transfers_to_new_objects", claim, all(a > 0.5 for _, a in fin) if fin else None, ev))
     else:
         out.append(_v("transfers_to_new_objects", claim, None, "no leave-one-object-out run (no object column)"))
-    assert tuple(v.pop("key") for v in out) == CLAIMS  # the order readers and tests rely on
-    return out
+    return _in_order(out, CLAIMS)
 
 
-def improvement_verdicts(improvement: Mapping[str, Mapping], method: str = "alg1") -> list[dict]:
+def improvement_verdicts(improvement: Mapping[str, ImprovementEntry], method: str = "alg1") -> list[Verdict]:
     """Table 5's findings (§4.4, §5.3) decided from an improvement study's entries.
 
     The paper's search is Algorithm 1, so its entry decides; the other methods are quoted in
@@ -268,14 +279,12 @@ def improvement_verdicts(improvement: Mapping[str, Mapping], method: str = "alg1
     "only one grasp in three was improved": at most half of the seeds improve in success rate.
 
     Args:
-        improvement: ``{method: entry}`` (``improvement_study``'s return value), each entry with
-            ``n``, ``score_before``, ``score_after``, ``success_before``, ``success_after``,
-            ``improved`` and optionally ``success_before_ci95``, ``success_after_ci95``.
+        improvement: ``{method: entry}`` (``improvement_study``'s return value).
         method: the entry that decides.
 
     Returns:
-        One ``{claim, holds, evidence}`` per entry of ``IMPROVEMENT_CLAIMS``; ``holds`` is None
-        when ``method`` has no entry.
+        One :class:`~grasplab.experiments.records.Verdict` per entry of ``IMPROVEMENT_CLAIMS``;
+        ``holds`` is None when ``method`` has no entry.
     """
     t5 = paper.TABLE5
     claims = {
@@ -288,27 +297,23 @@ def improvement_verdicts(improvement: Mapping[str, Mapping], method: str = "alg1
     }
     e = improvement.get(method)
     if e is None:
-        return [{"claim": c, "holds": None, "evidence": f"no {method} entry in the improvement study"}
-                for c in claims.values()]
+        return [Verdict(c, None, f"no {method} entry in the improvement study") for c in claims.values()]
 
     def others(key: str) -> str:
-        rest = [f"{m} {x[key]:.3f}" for m, x in improvement.items() if m != method and key in x]
+        rest = [f"{m} {getattr(x, key):.3f}" for m, x in improvement.items() if m != method]
         return f" (other methods after: {', '.join(rest)})" if rest else ""
 
-    def ci(key: str) -> str:
-        lo_hi = e.get(key)
+    def ci(lo_hi: tuple[float, float] | None) -> str:
         return f" [95 % CI {lo_hi[0]:.2f}, {lo_hi[1]:.2f}]" if lo_hi and np.all(np.isfinite(lo_hi)) else ""
 
-    n = int(e["n"])
+    n = e.n
     out = [
-        _v("improvement_raises_score", claims["improvement_raises_score"], e["score_after"] > e["score_before"],
-           f"{method} over {n} seeds: {e['score_before']:.3f} → {e['score_after']:.3f}{others('score_after')}"),
-        _v("improvement_raises_success", claims["improvement_raises_success"],
-           e["success_after"] > e["success_before"],
-           f"{method}: {e['success_before']:.3f}{ci('success_before_ci95')} → {e['success_after']:.3f}"
-           f"{ci('success_after_ci95')}{others('success_after')}"),
-        _v("improvement_one_in_three", claims["improvement_one_in_three"], e["improved"] <= n / 2,
-           f"{method}: {int(e['improved'])} of {n} seeds improved in success rate"),
+        _v("improvement_raises_score", claims["improvement_raises_score"], e.score_after > e.score_before,
+           f"{method} over {n} seeds: {e.score_before:.3f} → {e.score_after:.3f}{others('score_after')}"),
+        _v("improvement_raises_success", claims["improvement_raises_success"], e.success_after > e.success_before,
+           f"{method}: {e.success_before:.3f}{ci(e.success_before_ci95)} → {e.success_after:.3f}"
+           f"{ci(e.success_after_ci95)}{others('success_after')}"),
+        _v("improvement_one_in_three", claims["improvement_one_in_three"], e.improved <= n / 2,
+           f"{method}: {e.improved} of {n} seeds improved in success rate"),
     ]
-    assert tuple(v.pop("key") for v in out) == IMPROVEMENT_CLAIMS
-    return out
+    return _in_order(out, IMPROVEMENT_CLAIMS)
