@@ -38,13 +38,13 @@ def main() -> int:
         load1 = os.getloadavg()
     target = TARGET_S[args.size]
     print(json.dumps({"size": args.size, "wall_s": round(wall, 1), "target_s": target, "met": wall <= target,
-                      "stages_s": s["timings"], "cpus": os.cpu_count(),
+                      "stages_s": dict(s.timings), "cpus": os.cpu_count(),
                       "load_before": [round(x, 2) for x in load0], "load_after": [round(x, 2) for x in load1],
-                      "grasps_in_table": s["sample"]["grasps_in_table"],
-                      "percent_good": round(s["sample"]["percent_good"], 1),
-                      "verdicts_hold": sum(v["holds"] is True for v in s["verdicts"]),
-                      "verdicts_fail": sum(v["holds"] is False for v in s["verdicts"]),
-                      "verdicts_undecided": sum(v["holds"] is None for v in s["verdicts"])}, indent=1))
+                      "grasps_in_table": s.sample.grasps_in_table,
+                      "percent_good": round(s.sample.percent_good, 1),
+                      "verdicts_hold": sum(v.holds is True for v in s.verdicts),
+                      "verdicts_fail": sum(v.holds is False for v in s.verdicts),
+                      "verdicts_undecided": sum(v.holds is None for v in s.verdicts)}, indent=1))
     return 0
 
 

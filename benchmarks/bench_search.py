@@ -145,7 +145,7 @@ def study(a, tmp: Path) -> None:
     t = time.perf_counter()
     res = improvement_study(model, grasps, objects, barrett_hand(), out, methods=tuple(a.methods.split(",")),
                             n_seeds=a.seeds, budget=a.budget, trials=a.trials, seed=a.seed, workers=2)
-    print(json.dumps({m: {k: v for k, v in e.items() if k != "per_object"} for m, e in res.items()}, indent=1,
+    print(json.dumps({m: {k: v for k, v in e.to_dict().items() if k != "per_object"} for m, e in res.items()}, indent=1,
                      default=str))
     print(f"study wall time {time.perf_counter() - t:.1f} s; {load()}; report {out / 'report.html'}")
 

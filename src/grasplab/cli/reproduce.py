@@ -46,16 +46,16 @@ def reproduce_goins_command(quick, seed, grasps, grasps_file, grasps_units, tria
         summary = reproduce_goins(out, quick=quick, seed=seed, grasps=grasps, trials=trials, repeats=repeats,
                                   curve_repeats=curve_repeats, workers=workers, resume=resume, grasps_file=grasps_file,
                                   grasps_units=grasps_units, improve=improve, progress=progress)
-    s = summary["sample"]
-    out_console.print(f"{s['grasps_in_table']} grasps in the table ({s['excluded_no_trials']} without trials, "
-                      f"{s['excluded_nan_metrics']} with missing metrics left out): {s['percent_good']:.1f} % good "
+    s = summary.sample
+    out_console.print(f"{s.grasps_in_table} grasps in the table ({s.excluded_no_trials} without trials, "
+                      f"{s.excluded_nan_metrics} with missing metrics left out): {s.percent_good:.1f} % good "
                       f"(paper: 72 %)")
     print_table("Verdicts", ("claim", "holds", "evidence"), (
-        (v["claim"], {True: "yes", False: "no", None: "n/a"}[v["holds"]], v["evidence"]) for v in summary["verdicts"]))
-    if "improvement_error" in summary:
-        out_console.print(f"[yellow]improvement study not run: {summary['improvement_error']}[/yellow]")
-    out_console.print(f"timings [s]: {summary['timings']}; load average at start {summary['machine']['load_at_start']}, "
-                      f"at the report {summary['machine']['load_at_report']}; report: {Path(out) / 'report.html'}")
+        (v.claim, {True: "yes", False: "no", None: "n/a"}[v.holds], v.evidence) for v in summary.verdicts))
+    if summary.improvement_error is not None:
+        out_console.print(f"[yellow]improvement study not run: {summary.improvement_error}[/yellow]")
+    out_console.print(f"timings [s]: {dict(summary.timings)}; load average at start {summary.machine['load_at_start']}, "
+                      f"at the report {summary.machine['load_at_report']}; report: {Path(out) / 'report.html'}")
 
 
 COMMANDS = (reproduce,)
