@@ -47,3 +47,7 @@ class ReportError(GraspLabError):
 
 class ModelFormatError(GraspLabError):
     """A saved model file has the wrong format or format version."""
+
+
+class ServeError(GraspLabError):
+    """The scoring service was misconfigured, or its client got an error answer."""
