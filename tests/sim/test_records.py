@@ -30,8 +30,7 @@ def _record(**kw):
 
 
 def test_columns_schema_and_fields_agree():
-    assert tuple(TrialResult(grasp_id="g", object="o", hand="h", protocol="goins", trial=0, seed=0,
-                             outcome="success").to_dict()) == TRIAL_COLUMNS
+    assert tuple(_record().to_dict()) == TRIAL_COLUMNS
     assert tuple(SHARD_SCHEMA.names) == SHARD_COLUMNS == (*TRIAL_COLUMNS, "version")
     assert tuple(empty_results().columns) == SHARD_COLUMNS
 
@@ -85,7 +84,7 @@ def test_results_folder_is_a_parquet_dataset(tmp_path, protocol):
     s = simulate(_grasps(), barrett_hand(), builtin_object("soda_can"), tmp_path, protocol=protocol, workers=1,
                  batch_size=2, seed=3)
     assert (tmp_path / MANIFEST).exists() and not (tmp_path / "run.json").exists()
-    assert s.infeasible == 2 and s.excluded == 2 and s.executed == 4 and s.counts.total == s.trials == 6
+    assert s.infeasible == 2 and s.counts.excluded == 2 and s.counts.executed == 4 and s.counts.total == s.trials == 6
     mine = read_results(tmp_path)
     theirs = pd.read_parquet(tmp_path).sort_values(["grasp_id", "trial"], kind="stable").reset_index(drop=True)
     pd.testing.assert_frame_equal(mine, theirs[list(mine.columns)], check_dtype=False)

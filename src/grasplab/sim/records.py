@@ -16,7 +16,7 @@ import pandas as pd
 import pyarrow as pa
 
 from grasplab.errors import SimError
-from grasplab.sim.outcomes import OUTCOMES
+from grasplab.sim.outcomes import EXECUTED, OUTCOMES
 
 __all__ = ["TrialResult", "TRIAL_COLUMNS", "MORALES_CLASSES", "SHARD_COLUMNS", "SHARD_SCHEMA", "shard_table", "empty_results"]
 
@@ -82,23 +82,23 @@ class TrialResult:
     trial: int
     seed: int
     outcome: str
-    class_: str | None = None
-    lifted: bool = False
-    displacement_m: float = math.nan
-    rotation_rad: float = math.nan
-    n_contacts: int = 0
-    n_contacts_end: int = 0
-    drop_time_s: float = math.nan
-    sim_time_s: float = 0.0
-    steps: int = 0
-    closed_q: str = ""
-    noise_dx: float = 0.0
-    noise_dy: float = 0.0
-    noise_dyaw: float = 0.0
-    noise_friction: float = 1.0
-    noise_mass: float = 1.0
-    orientation: float = 0.0
-    warnings: str = ""
+    class_: str | None
+    lifted: bool
+    displacement_m: float
+    rotation_rad: float
+    n_contacts: int
+    n_contacts_end: int
+    drop_time_s: float
+    sim_time_s: float
+    steps: int
+    closed_q: str
+    noise_dx: float
+    noise_dy: float
+    noise_dyaw: float
+    noise_friction: float
+    noise_mass: float
+    orientation: float
+    warnings: str
 
     def __post_init__(self):
         where = f"TrialResult of grasp {self.grasp_id!r}, trial {self.trial!r}"
@@ -131,7 +131,7 @@ class TrialResult:
     @property
     def executed(self) -> bool:
         """The trial ran to an outcome that counts in a success rate (success or failure)."""
-        return self.outcome in ("success", "failure")
+        return self.outcome in EXECUTED
 
     def to_dict(self) -> dict:
         """The trial row: keys :data:`TRIAL_COLUMNS` in order (``class_`` as ``class``)."""

@@ -88,18 +88,8 @@ class SimulationSummary:
 
     @property
     def counts(self) -> OutcomeCounts:
-        """The outcome counts the rate rests on."""
+        """The outcome counts the rate rests on (with ``executed`` and ``excluded``)."""
         return OutcomeCounts(self.success, self.failure, self.infeasible, self.sim_error)
-
-    @property
-    def executed(self) -> int:
-        """Trials the rate is computed over (success + failure)."""
-        return self.success + self.failure
-
-    @property
-    def excluded(self) -> int:
-        """Trials left out of the rate (infeasible + sim_error)."""
-        return self.infeasible + self.sim_error
 
 
 def _scene_key(hand: Hand, obj: ObjectModel, params: SceneParams) -> tuple:

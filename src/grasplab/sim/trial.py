@@ -16,7 +16,7 @@ import numpy as np
 
 from grasplab.geometry.transforms import compose, quat_from_axis_angle, quat_mul, quat_rotate
 from grasplab.hands import Grasp
-from grasplab.sim.outcomes import OUTCOMES
+from grasplab.sim.outcomes import EXECUTED, OUTCOMES
 from grasplab.sim.records import TRIAL_COLUMNS, TrialResult
 from grasplab.sim.scene import Scene
 
@@ -168,6 +168,8 @@ class _Runner:
         ex, ey, ez = x - r[0], y - r[1], z - r[2]
         dp = math.sqrt(ex * ex + ey * ey + ez * ez)
         q = st.ref_rel_quat
+        # |<q, q_ref>| = cos(half the rotation since lifting); a scalar dot product per chunk,
+        # where a Rotation object per chunk would cost more than the chunk's physics
         dq = abs(q0 * q[0] + q1 * q[1] + q2 * q[2] + q3 * q[3])
         if st.max_disp < dp:
             st.max_disp = dp
@@ -331,7 +333,7 @@ class _Runner:
     def _finish(self, row: dict) -> TrialResult:
         """The record of a trial that got past the feasibility check: a last health check, then
         the end counts."""
-        if row["outcome"] in ("success", "failure"):
+        if row["outcome"] in EXECUTED:
             try:
                 self.check_health()
             except _Abort as ab:
