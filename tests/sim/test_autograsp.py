@@ -119,3 +119,15 @@ def test_a_finger_sweeping_just_above_the_table_still_closes_fully():
     r = AutoGrasper(barrett_hand(), builtin_object("soda_can"), batch=1).close_grasp(g)
     assert r.feasible and r.converged and r.n_contacts == 0
     assert np.allclose(r.joint_values, r.joint_limits[:, 1])
+
+
+def test_the_index_is_read_only_and_names_every_closing_joint(can_grasper):
+    ix = can_grasper.index
+    assert ix.joint_names == tuple(c.joint for c in barrett_hand().closing)
+    assert ix.hand_geoms.shape == (can_grasper.batch, ix.n_geoms)
+    assert ix.moves.shape == (ix.n_joints, ix.n_geoms) and ix.geom_in_group.shape == (ix.n_geoms, ix.n_fingers)
+    for name in ("hand_geoms", "joint_qadr", "moves", "upper", "geom_size"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(ix, name)[...] = 0
+    with pytest.raises(AttributeError):
+        ix.batch = 2
