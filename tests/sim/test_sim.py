@@ -196,6 +196,7 @@ def local_ray():
     ray.shutdown()
 
 
+@pytest.mark.slow
 def test_ray_backend(tmp_path, local_ray):
     assert local_ray.is_initialized()
     hand, obj = barrett_hand(), builtin_object("soda_can")

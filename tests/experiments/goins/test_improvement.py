@@ -44,6 +44,7 @@ def test_select_seeds_takes_turns_between_objects():
     assert len(select_seeds(df, 10, 0.8, np.random.default_rng(0))) == 5  # all that qualify
 
 
+@pytest.mark.slow
 def test_tiny_table5_study(setup, tmp_path):
     objects = {"soda_can": setup["obj"]}
     out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,

@@ -34,6 +34,7 @@ def _text(html: str) -> str:
     return htmllib.unescape(" ".join(re.sub(r"<[^>]+>", " ", re.sub(r"data:image/png;base64,[^\"]+", "", html)).split()))
 
 
+@pytest.mark.slow
 def test_verdict_section_reflects_the_numbers(tmp_path, paper_summary):
     analysis = paper_summary
     write_goins_report(tmp_path, run_summary(analysis), analysis)
@@ -76,6 +77,7 @@ def test_tables_pair_paper_and_run(tmp_path, paper_summary):
     assert "paper_table5" not in t
 
 
+@pytest.mark.slow
 def test_missing_parts_are_said(tmp_path, paper_summary):
     analysis = paper_summary
     del analysis["pca"]

@@ -37,6 +37,7 @@ def run(tmp_path_factory):
     return out, reproduce_goins(out, workers=2, **TINY)
 
 
+@pytest.mark.slow
 def test_sampler_is_deterministic_and_collision_free(hand):
     obj = builtin_object("soda_can")
     a = sample_grasps(obj, hand, 6, seed=3)
@@ -53,6 +54,7 @@ def test_sampler_is_deterministic_and_collision_free(hand):
     assert all(lo <= g.spread <= hi for g in a)
 
 
+@pytest.mark.slow
 def test_every_stage_writes_consistent_artifacts(run):
     out, s = run
     for name in ("grasps.parquet", "metrics.parquet", "summary.json", "analysis/summary.json", "report.html",
@@ -115,6 +117,7 @@ def test_every_stage_writes_consistent_artifacts(run):
     assert html.count("&#10004; holds") == n_hold
 
 
+@pytest.mark.slow
 def test_rerun_refuses_then_resumes_everything(run):
     out, s = run
     with pytest.raises(GraspLabError, match="already holds"):
@@ -126,6 +129,7 @@ def test_rerun_refuses_then_resumes_everything(run):
     assert again.sample == s.sample and again.verdicts == s.verdicts and again.improvement == s.improvement
 
 
+@pytest.mark.slow
 def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
     """A finished study's improvement.json is what the summary, Table 5 and its verdicts show."""
     out = tmp_path / "copy"
@@ -141,6 +145,7 @@ def test_improvement_section_and_verdicts_follow_the_study(run, tmp_path):
     assert [v.holds for v in s.verdicts[-3:]] == [True, False, True]  # score up, success down, 2 of 8
 
 
+@pytest.mark.slow
 def test_improvement_that_cannot_run_is_reported_not_hidden(run, tmp_path, monkeypatch):
     from grasplab.errors import SearchError
     from grasplab.experiments.goins import study as rp
@@ -170,6 +175,7 @@ KILLER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_killed_mid_stage_resumes_to_the_same_tables(run, tmp_path):
     """SIGKILL in the trials stage, rerun with resume: the same tables as the uninterrupted run
     (which also shows that the same seed gives the same tables, with 1 or 2 workers)."""
@@ -186,6 +192,7 @@ def test_killed_mid_stage_resumes_to_the_same_tables(run, tmp_path):
         pd.testing.assert_frame_equal(pd.read_csv(out / name), pd.read_csv(ref / name), obj=name)
 
 
+@pytest.mark.slow
 def test_imported_grasps_run_like_sampled_ones(run, tmp_path):
     """The sampled grasps written as a grasp table and imported: the same experience, bit for bit."""
     ref, _ = run
