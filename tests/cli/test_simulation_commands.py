@@ -37,3 +37,9 @@ def test_an_unknown_grasp_id_lists_the_ids(grasps, tmp_path, capsys):
 def test_mesh_options_are_for_mesh_files_and_the_up_axis_is_a_choice(tmp_path):
     assert main(["sample", "--object", "soda_can", "--n", "1", "--mass", "0.2", "--out", str(tmp_path / "g.csv")]) == 0
     assert main(["sample", "--object", "soda_can", "--n", "1", "--up", "+q", "--out", str(tmp_path / "g.csv")]) == 2
+
+
+def test_units_in_brackets_are_printed_as_written(capsys):
+    assert main(["objects"]) == 0
+    out = capsys.readouterr().out
+    assert "size [mm]" in out and "mass [g]" in out

@@ -13,10 +13,10 @@ import importlib
 import sys
 
 import click
-from rich.markup import escape
 
 from grasplab import __version__
-from grasplab.cli.display import console
+from grasplab.cli.display import console, print_error
+from grasplab.cli.serve import COMMANDS as SERVE_COMMANDS
 from grasplab.cli.tables import COMMANDS as TABLE_COMMANDS
 from grasplab.errors import GraspLabError
 
@@ -64,7 +64,7 @@ def sim_commands(module: str, names: tuple[str, ...]) -> tuple[click.Command, ..
         return tuple(_needs_sim(name, missing) for name in names)
 
 
-for _command in TABLE_COMMANDS:
+for _command in (*TABLE_COMMANDS, *SERVE_COMMANDS):
     cli.add_command(_command)
 for _module, _names in SIM_COMMANDS.items():
     for _command in sim_commands(_module, _names):
@@ -85,6 +85,6 @@ def main(argv=None) -> int:
     except GraspLabError as exc:
         if "--debug" in args:
             raise
-        console.print(f"[bold red]error:[/bold red] {escape(str(exc))}", highlight=False)
+        print_error(str(exc))
         return 1
     return rc if isinstance(rc, int) else 0

@@ -2,6 +2,8 @@
 
 Results go to standard output (``out_console``); progress, notices and errors to standard
 error (``console``), so that a command's output can be piped while its progress stays visible.
+Both print text as it is, not as rich markup: units in brackets ("size [mm]", "timings [s]")
+and names such as ``grasplab[sim]`` in messages stay as written.
 """
 
 from __future__ import annotations
@@ -13,13 +15,14 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
 from rich.progress import Progress as ProgressBars
 from rich.table import Table
+from rich.text import Text
 
 from grasplab.util import Progress
 
-__all__ = ["console", "out_console", "print_notices", "print_table", "progress_display"]
+__all__ = ["console", "out_console", "print_error", "print_notices", "print_table", "progress_display"]
 
-console = Console(stderr=True)
-out_console = Console()
+console = Console(stderr=True, markup=False)
+out_console = Console(markup=False)
 
 
 @contextmanager
@@ -40,7 +43,12 @@ def progress_display() -> Iterator[Progress]:
 def print_notices(notices: Iterable[str]) -> None:
     """Each notice of a loaded table (dropped rows, encoded columns, ...) on its own line."""
     for notice in notices:
-        console.print(f"[cyan]notice:[/cyan] {notice}")
+        console.print(Text.assemble(("notice:", "cyan"), " ", notice))
+
+
+def print_error(message: str) -> None:
+    """An error as one line on standard error."""
+    console.print(Text.assemble(("error:", "bold red"), " ", message), highlight=False)
 
 
 def print_table(title: str, columns: Sequence[str], rows: Iterable[Sequence[str]]) -> None:

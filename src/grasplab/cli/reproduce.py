@@ -53,7 +53,7 @@ def reproduce_goins_command(quick, seed, grasps, grasps_file, grasps_units, tria
     print_table("Verdicts", ("claim", "holds", "evidence"), (
         (v.claim, {True: "yes", False: "no", None: "n/a"}[v.holds], v.evidence) for v in summary.verdicts))
     if summary.improvement_error is not None:
-        out_console.print(f"[yellow]improvement study not run: {summary.improvement_error}[/yellow]")
+        out_console.print(f"improvement study not run: {summary.improvement_error}", style="yellow")
     out_console.print(f"timings [s]: {dict(summary.timings)}; load average at start {summary.machine['load_at_start']}, "
                       f"at the report {summary.machine['load_at_report']}; report: {Path(out) / 'report.html'}")
 
