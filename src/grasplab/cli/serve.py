@@ -1,0 +1,104 @@
+"""The ``serve`` command: the HTTP scoring service (``grasplab[serve]``; ``--object`` also ``grasplab[sim]``).
+
+This module imports only click, so the command is listed and explains what to install on a
+core install; the service's packages are imported when it runs.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from grasplab.cli.display import console, out_console
+from grasplab.errors import GraspLabError, ServeError
+
+__all__ = ["COMMANDS", "INSTALL_SERVE", "SERVE_PACKAGES"]
+
+#: The packages of ``grasplab[serve]``.
+SERVE_PACKAGES = ("fastapi", "uvicorn", "httpx", "starlette", "pydantic", "anyio")
+
+INSTALL_SERVE = "pip install 'grasplab[serve]'"
+_SIM_PACKAGES = ("mujoco", "trimesh", "coacd", "networkx", "mink")
+
+
+def _missing(exc: ModuleNotFoundError, packages: tuple[str, ...], extra: str, install: str, what: str) -> None:
+    """Raise the message that names the extra to install, if ``exc`` is one of its packages."""
+    missing = (exc.name or "").partition(".")[0]
+    if missing in packages:
+        raise GraspLabError(f"{what} needs grasplab[{extra}]: {install} (no module named {missing!r})") from None
+
+
+def _ranker(objects: tuple[str, ...], hands: tuple[str, ...], units: str):
+    """The objects and hands of ``/v1/rank``, loaded now so that a bad one fails at start-up."""
+    try:
+        from grasplab.geometry import get_object
+        from grasplab.hands import get_hand
+        from grasplab.serve.ranking import Ranker
+    except ModuleNotFoundError as exc:
+        _missing(exc, _SIM_PACKAGES, "sim", "pip install 'grasplab[sim]'", "grasplab serve --object")
+        raise
+    loaded = {}
+    for spec in objects:
+        is_file = Path(spec).is_file()
+        obj = get_object(spec, units=units) if is_file else get_object(spec)
+        name = Path(spec).stem if is_file else obj.name
+        if name in loaded:
+            raise ServeError(f"two objects named {name!r}; each registered object needs its own name")
+        loaded[name] = obj
+    return Ranker(loaded, {name: get_hand(name) for name in hands})
+
+
+@click.command()
+@click.argument("models", nargs=-1, required=True, metavar="MODEL...")
+@click.option("--object", "objects", multiple=True,
+              help="An object /v1/rank accepts: a built-in name or a mesh file (named by its stem); repeatable.")
+@click.option("--units", default="m", show_default=True, type=click.Choice(["m", "cm", "mm"]),
+              help="Length unit of the --object mesh files.")
+@click.option("--hand", "hands", multiple=True, default=("barrett",), show_default=True,
+              help="A hand /v1/rank accepts (built-in name or hand JSON file); repeatable, the first is the default.")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="Address to bind; the default is reachable from this machine only.")
+@click.option("--port", default=8000, show_default=True, type=click.IntRange(0, 65535), help="TCP port (0: a free one).")
+@click.option("--token-file", type=click.Path(exists=True, dir_okay=False),
+              help="File holding a bearer token that every /v1 request must send (Authorization: Bearer ...).")
+@click.option("--max-body-bytes", default=8 * 1024 * 1024, show_default=True, type=click.IntRange(1024),
+              help="Largest request body; larger ones are answered 413.")
+@click.option("--max-rows", default=10_000, show_default=True, type=click.IntRange(1), help="Most rows per /v1/score request.")
+@click.option("--reload-interval", default=1.0, show_default=True, type=click.FloatRange(0.0, min_open=True),
+              help="Seconds between checks of the model files for changes.")
+@click.option("--workers", default=2, show_default=True, type=click.IntRange(1), help="Requests scored at once.")
+def serve(models, objects, units, hands, host, port, token_file, max_body_bytes, max_rows, reload_interval, workers):
+    """Serve model files over HTTP: POST /v1/score, /v1/rank; GET /v1/models, /healthz (docs/serve.md).
+
+    MODEL is a model file from `grasplab fit`, named by its stem, or NAME=PATH.
+    """
+    try:
+        from grasplab.serve import ModelStore, ServeSettings, is_loopback, model_specs, run
+    except ModuleNotFoundError as exc:
+        _missing(exc, SERVE_PACKAGES, "serve", INSTALL_SERVE, "grasplab serve")
+        raise
+    token = None
+    if token_file is not None:
+        token = Path(token_file).read_text(encoding="utf-8").strip()
+        if not token:
+            raise ServeError(f"token file {token_file} is empty")
+    settings = ServeSettings(host=host, port=port, max_body_bytes=max_body_bytes, max_rows=max_rows,
+                             reload_interval=reload_interval, workers=workers, token=token)
+    store = ModelStore(model_specs(models))
+    ranker = _ranker(objects, hands, units) if objects else None
+    if ranker is not None:
+        ranker.prepare(store.entries())
+    if not is_loopback(host):
+        console.print(f"warning: listening on {host}, reachable from other machines"
+                      + ("" if token else "; no --token-file, so anyone who can reach it may use it"), highlight=False)
+
+    def ready(url: str) -> None:
+        out_console.print(f"serving {', '.join(store.names)} on {url} (docs: {url}/docs)", highlight=False)
+        sys.stdout.flush()
+
+    run(store, settings, ranker, on_ready=ready)
+
+
+COMMANDS = (serve,)
