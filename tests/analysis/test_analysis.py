@@ -23,6 +23,7 @@ def analysis(tmp_path_factory):
     return table, result, out, stages
 
 
+@pytest.mark.slow
 def test_writes_every_artifact(analysis):
     _, _, out, _ = analysis
     for name in ("metrics.csv", "gp.csv", "summary.json", "report.html", "roc.png", "learning_curve.png",
@@ -32,6 +33,7 @@ def test_writes_every_artifact(analysis):
     assert "data:image/png;base64," in html and 'src="http' not in html
 
 
+@pytest.mark.slow
 def test_tables_agree_with_summary_and_result(analysis):
     table, result, out, _ = analysis
     summary = json.loads((out / "summary.json").read_text())
@@ -48,6 +50,7 @@ def test_tables_agree_with_summary_and_result(analysis):
     assert "binomial" in summary and "leave_one_group_out" in summary
 
 
+@pytest.mark.slow
 def test_models_beat_chance_and_stages_reported(analysis):
     _, result, _, stages = analysis
     assert all(m.roc.auc_mean > 0.6 for m in result.models)
@@ -55,6 +58,7 @@ def test_models_beat_chance_and_stages_reported(analysis):
     assert {"PCA curve", "learning curve", "binomial GP"} <= set(stages)
 
 
+@pytest.mark.slow
 def test_same_seed_same_tables(analysis, tmp_path):
     table, result, out, _ = analysis
     again = run_analysis(table, AnalysisSettings(repeats=3, curve_repeats=2, seed=4, learning_sizes=(40, 80),
@@ -64,6 +68,7 @@ def test_same_seed_same_tables(analysis, tmp_path):
         np.testing.assert_array_equal(a.auc, b.auc)
 
 
+@pytest.mark.slow
 def test_learning_curve_reference_metric(analysis, tmp_path):
     table, result, out, _ = analysis
     summary = json.loads((out / "summary.json").read_text())

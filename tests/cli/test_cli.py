@@ -27,6 +27,7 @@ def table(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_generate_analyze_fit_predict(table, tmp_path):
     assert main(["analyze", str(table), "--group", "object", "--repeats", "2", "--curve-repeats", "2",
                  "--workers", "1", "--out", str(tmp_path / "an")]) == 0

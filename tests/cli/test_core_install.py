@@ -91,6 +91,7 @@ def core(tmp_path_factory):
     return folder, dict(zip(commands, core_only(list(commands.values()), cwd=folder)))
 
 
+@pytest.mark.slow
 def test_help_answers_and_marks_the_simulation_commands(core):
     help = core[1]["help"]
     assert help["rc"] == 0, help["err"]
@@ -99,6 +100,7 @@ def test_help_answers_and_marks_the_simulation_commands(core):
     assert "needs grasplab[sim]" in help["out"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["generate", "analyze", "fit", "predict"])
 def test_the_table_commands_run_without_the_simulator(core, name):
     folder, results = core
@@ -108,6 +110,7 @@ def test_the_table_commands_run_without_the_simulator(core, name):
     assert (folder / written[name]).exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args", STAND_INS, ids=lambda args: args[0])
 def test_simulation_commands_say_what_to_install(core, args):
     folder, results = core
