@@ -45,6 +45,10 @@ try:
     from grasplab.grasps import compute_grasp_metrics
 except ImportError:  # a baseline revision without the grasps layer keeps it in experiments/
     from grasplab.experiments.grasp_metrics import compute_grasp_metrics
+try:
+    import grasplab.sim.autograsp.closing as autograsp_closing
+except ImportError:  # a baseline revision with autograsp in one module (its _SECANT_CLIP)
+    autograsp_closing = None
 
 QUICK = {"grasps": 20, "compare": 2}
 
@@ -307,8 +311,11 @@ def main() -> None:
     a = ap.parse_args()
     if a.quick:
         a.grasps, a.compare, a.rounds = QUICK["grasps"], min(a.compare, QUICK["compare"]), 1
-    if a.secant_clip is not None:
-        AG._SECANT_CLIP = a.secant_clip
+    if a.secant_clip is not None:  # a module global, read at every closing step
+        if autograsp_closing is not None:
+            autograsp_closing.SECANT_CLIP = a.secant_clip
+        else:
+            AG._SECANT_CLIP = a.secant_clip
     if a.no_closed_form:
         W.three_cone_quality = lambda *args, **kw: None
         W.three_cone_quality_batch = lambda cones, tol: (np.full(len(cones), np.nan), np.full(len(cones), np.nan),
