@@ -26,6 +26,7 @@ def _answers(url: str, rows: list[dict]) -> list:
                 client.post("/v1/score", json={"rows": rows[:1] + [{"x": 1.0}]}).json()]
 
 
+@pytest.mark.slow  # two start-ups of the service (imports and model loading, ~10 s each on a loaded machine)
 def test_token_is_required_and_answers_survive_a_kill(token_server, serve_dir):
     frame = read_frame(serve_dir / "rows.csv")
     names = [n for n in frame.columns if n in {"equilateralness", "grasp_volume", "finger_extension", "finger_spread",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 from contextlib import asynccontextmanager
 from typing import TYPE_CHECKING
 
@@ -20,6 +21,7 @@ import anyio
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
+from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from threadpoolctl import threadpool_limits
 
@@ -48,8 +50,16 @@ class NotFound(Exception):
     """An unknown model or object name (answered 404)."""
 
 
-def _json(data: dict | list, status: int = 200) -> Response:
-    return Response(json.dumps(data, allow_nan=False), status_code=status, media_type="application/json")
+def _json(data: dict | list, status: int = 200, headers: dict | None = None) -> Response:
+    return Response(json.dumps(data, allow_nan=False), status_code=status, media_type="application/json",
+                    headers=headers)
+
+
+def _timed(fn, *args):
+    """``fn(*args)`` and the ``Server-Timing`` header of its wall time (``model;dur=<ms>``)."""
+    start = time.perf_counter()
+    out = fn(*args)
+    return out, {"server-timing": f"model;dur={1000.0 * (time.perf_counter() - start):.3f}"}
 
 
 def _unprocessable(errors: list[dict]) -> Response:
@@ -138,14 +148,23 @@ def create_app(store: ModelStore, settings: ServeSettings = ServeSettings(), ran
         return _json({"objects": [] if ranker is None else list(ranker.objects),
                       "hands": [] if ranker is None else list(ranker.hands)})
 
-    @app.post("/v1/score", response_model=ScoreResponse, responses=_ERRORS, tags=["score"])
-    async def score(req: ScoreRequest):
+    @app.post("/v1/score", response_model=ScoreResponse, responses=_ERRORS, tags=["score"],
+              openapi_extra={"requestBody": {"required": True, "content": {
+                  "application/json": {"schema": ScoreRequest.model_json_schema()}}}})
+    async def score(request: Request):
         """P(good), latent mean and variance and the good/bad decision of each row, in request order."""
+        # parsed and checked in one pass by pydantic's JSON reader: a tenth of the time of
+        # json.loads followed by validation, on the request a planner sends most
+        try:
+            req = ScoreRequest.model_validate_json(await request.body())
+        except ValidationError as exc:
+            raise InvalidRequest([{"loc": ["body", *e["loc"]], "msg": e["msg"], "type": e["type"]}
+                                  for e in exc.errors(include_input=False)]) from None
         entry = model_entry(req.model)
         X = feature_matrix(req.rows, entry.model.feature_names, settings.max_rows)
-        scores = await anyio.to_thread.run_sync(score_matrix, entry.model, X, limiter=limiter)
+        scores, timing = await anyio.to_thread.run_sync(_timed, score_matrix, entry.model, X, limiter=limiter)
         return _json({"model": entry.name, "version": entry.version,
-                      "decision_threshold": entry.describe()["decision_threshold"], **scores})
+                      "decision_threshold": entry.describe()["decision_threshold"], **scores}, headers=timing)
 
     @app.post("/v1/rank", response_model=RankResponse, responses=_ERRORS, tags=["rank"])
     async def rank(req: RankRequest):
@@ -160,10 +179,10 @@ def create_app(store: ModelStore, settings: ServeSettings = ServeSettings(), ran
             raise InvalidRequest([{"loc": ["body", "candidates"], "type": "too_long",
                                    "msg": f"at most {settings.max_candidates} candidates, got {len(req.candidates)}"}])
         candidates = [c.model_dump() for c in req.candidates]
-        out = await anyio.to_thread.run_sync(ranker.rank, entry, req.object, req.hand, candidates, req.top_k,
-                                             limiter=limiter)
+        out, timing = await anyio.to_thread.run_sync(_timed, ranker.rank, entry, req.object, req.hand, candidates,
+                                                     req.top_k, limiter=limiter)
         return _json({"model": entry.name, "version": entry.version, "object": req.object,
-                      "n_candidates": len(candidates), **out})
+                      "n_candidates": len(candidates), **out}, headers=timing)
 
     @app.exception_handler(Exception)
     async def _unexpected(_request: Request, exc: Exception):

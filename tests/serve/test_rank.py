@@ -1,0 +1,62 @@
+"""``/v1/rank`` on the soda can: the scores GraspScorer gives in-process, sorted, with the dropped and why."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("trimesh")
+
+from grasplab.client import Client  # noqa: E402
+from grasplab.geometry import builtin_object  # noqa: E402
+from grasplab.grasps import GraspScorer, sample_grasps  # noqa: E402
+from grasplab.hands import Grasp, get_hand  # noqa: E402
+from grasplab.learn.model_io import load_model  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def candidates():
+    obj, hand = builtin_object("soda_can"), get_hand("barrett")
+    grasps = sample_grasps(obj, hand, 6, seed=3)
+    inside = Grasp(id="inside", object="soda_can", position=np.zeros(3), quaternion=[1, 0, 0, 0])
+    far = Grasp(id="far", object="soda_can", position=[0.0, 0.0, 1.0], quaternion=[0, 1, 0, 0])
+    return [*grasps, inside, far]
+
+
+def test_rank_matches_the_scorer_and_drops_with_reasons(server, serve_dir, candidates):
+    model = load_model(serve_dir / "model.json")
+    ev = GraspScorer(model, get_hand("barrett"), builtin_object("soda_can"))(candidates)
+    with Client(server.url) as client:
+        got = client.rank("soda_can", candidates, model="model")
+        top = client.rank("soda_can", candidates, model="model", top_k=2)
+    assert got.n_candidates == len(candidates) and got.hand == "barrett"
+    by_id = {r["id"]: r for r in got.ranked}
+    for i, g in enumerate(candidates):
+        if ev.valid[i]:
+            assert by_id[g.id]["p_good"] == ev.prob[i] and by_id[g.id]["latent_var"] == ev.var[i]
+    assert [r["p_good"] for r in got.ranked] == sorted((r["p_good"] for r in got.ranked), reverse=True)
+    assert [r["rank"] for r in got.ranked] == list(range(1, len(got.ranked) + 1))
+    dropped = {d["id"]: d["reason"] for d in got.dropped}
+    assert dropped["inside"].startswith("infeasible") and "far" in dropped
+    assert len(got.ranked) + len(got.dropped) == len(candidates)
+    assert top.ids == got.ids[:2]
+
+
+def test_rank_refuses_poses_that_are_not_grasps(http, candidates):
+    good = {"id": "a", "position": [0, 0, 0.2], "quaternion": [0, 1, 0, 0]}
+    cases = [
+        ([good, dict(good, quaternion=[2, 0, 0, 0], id="b")], ["body", "candidates", 1]),
+        ([good, good], ["body", "candidates", 1, "id"]),
+        ([dict(good, position=[0, 0])], ["body", "candidates", 0, "position"]),
+        ([dict(good, spread=float("nan"))], ["body", "candidates", 0, "spread"]),
+        ([dict(good, wrist=1)], ["body", "candidates", 0, "wrist"]),
+    ]
+    for cands, loc in cases:
+        resp = http.post("/v1/rank", content=json.dumps({"object": "soda_can", "candidates": cands}))
+        assert resp.status_code == 422, resp.text
+        assert loc in [d["loc"] for d in resp.json()["detail"]], resp.text
+    resp = http.post("/v1/rank", json={"object": "soda_can", "top_k": 0, "candidates": [good]})
+    assert resp.status_code == 422 and resp.json()["detail"][0]["loc"] == ["body", "top_k"]
