@@ -15,6 +15,7 @@ import pytest
 import grasplab.cli.reproduce
 import grasplab.cli.simulation
 from grasplab.cli import SIM_COMMANDS, cli, sim_commands
+from grasplab.cli.extras import missing_package
 
 #: The layers that need grasplab[sim]; a table command's module imports none of them.
 SIM_LAYERS = ("grasplab.sim", "grasplab.grasps", "grasplab.geometry", "grasplab.hands", "grasplab.experiments",
@@ -133,3 +134,11 @@ def test_a_missing_module_that_is_not_a_sim_package_still_raises(monkeypatch):
     monkeypatch.setitem(sys.modules, "grasplab.cli.simulation", None)
     with pytest.raises(ModuleNotFoundError):
         sim_commands("grasplab.cli.simulation", SIM_COMMANDS["grasplab.cli.simulation"])
+
+
+def test_missing_package_names_only_an_extras_packages():
+    assert missing_package(ModuleNotFoundError("x", name="mujoco._structs"), "sim") == "mujoco"
+    assert missing_package(ModuleNotFoundError("x", name="PIL"), "sim") == "PIL"
+    assert missing_package(ModuleNotFoundError("x", name="grasplab.sim"), "sim") is None
+    assert missing_package(ModuleNotFoundError("x", name="fastapi"), "sim") is None
+    assert missing_package(ModuleNotFoundError("x", name="fastapi"), "serve") == "fastapi"

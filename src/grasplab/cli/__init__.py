@@ -2,9 +2,11 @@
 
 Errors of grasplab's own (``GraspLabError``) are shown as one line and exit with status 1;
 ``--debug`` shows the traceback instead. The commands live in modules by area:
-:mod:`~grasplab.cli.tables` (experience tables; the core install), :mod:`~grasplab.cli.simulation`
-and :mod:`~grasplab.cli.reproduce` (``grasplab[sim]``). Where the simulator's packages are not
-installed, the simulation commands are stand-ins that say what to install, and the rest work.
+:mod:`~grasplab.cli.tables` (experience tables; the core install), :mod:`~grasplab.cli.serve`
+(``grasplab[serve]``, imported when it runs), :mod:`~grasplab.cli.simulation` and
+:mod:`~grasplab.cli.reproduce` (``grasplab[sim]``). Where the simulator's packages are not
+installed, the simulation commands are stand-ins that say what to install
+(:mod:`~grasplab.cli.extras`), and the rest work.
 """
 
 from __future__ import annotations
@@ -16,23 +18,18 @@ import click
 
 from grasplab import __version__
 from grasplab.cli.display import console, print_error
+from grasplab.cli.extras import install_command, missing_package, needs_extra
 from grasplab.cli.serve import COMMANDS as SERVE_COMMANDS
 from grasplab.cli.tables import COMMANDS as TABLE_COMMANDS
 from grasplab.errors import GraspLabError
 
-__all__ = ["SIM_COMMANDS", "SIM_PACKAGES", "cli", "main"]
+__all__ = ["SIM_COMMANDS", "cli", "main", "sim_commands"]
 
 #: The command modules that need ``grasplab[sim]``, with the names of the commands each defines.
 SIM_COMMANDS = {
     "grasplab.cli.simulation": ("objects", "sample", "metrics", "simulate", "scene", "render", "improve"),
     "grasplab.cli.reproduce": ("reproduce",),
 }
-
-#: The packages of ``grasplab[sim]``: a command module that fails to import one of them is
-#: replaced by stand-ins.
-SIM_PACKAGES = ("mujoco", "trimesh", "networkx", "coacd", "PIL")
-
-INSTALL_SIM = "pip install 'grasplab[sim]'"
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -46,10 +43,10 @@ def _needs_sim(name: str, missing: str) -> click.Command:
     """A stand-in for command ``name`` that says which extra to install (``missing``: the absent package)."""
 
     def fail(args):
-        raise GraspLabError(f"grasplab {name} needs grasplab[sim]: {INSTALL_SIM} (no module named {missing!r})")
+        raise needs_extra(f"grasplab {name}", "sim", missing)
 
     return click.Command(name, callback=fail, params=[click.Argument(["args"], nargs=-1, type=click.UNPROCESSED)],
-                         help=f"(needs grasplab[sim]: {INSTALL_SIM})", add_help_option=False,
+                         help=f"(needs grasplab[sim]: {install_command('sim')})", add_help_option=False,
                          context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
 
 
@@ -58,8 +55,8 @@ def sim_commands(module: str, names: tuple[str, ...]) -> tuple[click.Command, ..
     try:
         return importlib.import_module(module).COMMANDS
     except ModuleNotFoundError as exc:
-        missing = (exc.name or "").partition(".")[0]
-        if missing not in SIM_PACKAGES:
+        missing = missing_package(exc, "sim")
+        if missing is None:
             raise
         return tuple(_needs_sim(name, missing) for name in names)
 
