@@ -149,7 +149,7 @@ def sample(setup, n, seed, out):
 @_object_and_hand
 @click.option("--target", default=0.8, show_default=True, type=float, help="P(good) at which a search stops.")
 @click.option("--method", type=click.Choice(METHODS), default=METHODS[0], show_default=True,
-              help="Algorithm 1 of goins-2016, CMA-ES, or the cross-entropy method (docs/search.md).")
+              help="Search method; alg1 is Algorithm 1 of goins-2016 (docs/search.md).")
 @click.option("--budget", default=500, show_default=True, type=int, help="Candidate evaluations per grasp.")
 @click.option("--objective", type=click.Choice(["mean", "lcb"]), default="mean", show_default=True,
               help="Maximise P(good), or the lower confidence bound latent mean - k * latent std.")
