@@ -211,6 +211,7 @@ def test_config_and_result_checks():
         GraspMetrics.nan("")
 
 
+@pytest.mark.slow
 def test_batch_with_two_worker_processes_or_threads_gives_the_same_table(box):
     rng = np.random.default_rng(5)
     grasps = [box_grasp(jitter=0.003, rng=rng) for _ in range(6)]

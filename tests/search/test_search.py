@@ -179,6 +179,7 @@ def test_bad_input_raises_search_errors():
         Evaluation(prob=[1.5], mean=[0.0], var=[1.0], valid=[True])
 
 
+@pytest.mark.slow
 def test_cmaes_quality_is_pinned():
     """What CMA-ES reaches within a budget, averaged over seeds: bounds that the tutorial's
     algorithm met before it came from the ``cmaes`` package and meets since (the path itself is

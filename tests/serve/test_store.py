@@ -78,6 +78,7 @@ def test_feature_matrix_is_in_model_order_and_names_bad_rows():
         feature_matrix([{"a": 1.0}, {"a": 1.0}], ("a",), 1)
 
 
+@pytest.mark.slow
 def test_the_command_says_what_to_install_without_the_serve_extra(serve_dir):
     code = ("import sys\n"
             "sys.modules['fastapi'] = None\n"
