@@ -78,7 +78,9 @@ def _rows(rows) -> list[dict]:
     if isinstance(rows, Mapping):
         names = list(rows)
         cols = [np.asarray(rows[n], dtype=float).ravel() for n in names]
-        return [dict(zip(names, map(float, vals))) for vals in zip(*cols)]
+        if len({c.size for c in cols}) > 1:
+            raise ServeError(f"columns of unequal length: {dict(zip(names, (c.size for c in cols), strict=True))}")
+        return [dict(zip(names, map(float, vals), strict=True)) for vals in zip(*cols, strict=True)]
     return [{str(k): float(v) for k, v in r.items()} for r in rows]
 
 

@@ -60,3 +60,19 @@ def test_rank_refuses_poses_that_are_not_grasps(http, candidates):
         assert loc in [d["loc"] for d in resp.json()["detail"]], resp.text
     resp = http.post("/v1/rank", json={"object": "soda_can", "top_k": 0, "candidates": [good]})
     assert resp.status_code == 422 and resp.json()["detail"][0]["loc"] == ["body", "top_k"]
+
+
+def test_extreme_poses_are_refused_or_dropped_never_a_500(http):
+    poses = [([10.0, -10.0, 10.0], [1, 0, 0, 0]), ([0, 0, 0.05], [0.95, 0.3, 0, 0.05]), ([1e-300, 0, 0], [0, 0, 0, 1]),
+             ([0, 0, 0.03], [1, 0, 0, 0])]
+    cands = [{"id": str(i), "position": p, "quaternion": q, "spread": 3.14159 * (i % 2), "preshape": None}
+             for i, (p, q) in enumerate(poses)]
+    resp = http.post("/v1/rank", json={"object": "soda_can", "candidates": cands})
+    assert resp.status_code == 200, resp.text
+    out = resp.json()
+    assert len(out["ranked"]) + len(out["dropped"]) == len(cands)
+    far = http.post("/v1/rank", json={"object": "soda_can", "candidates": [dict(cands[0], position=[0, 0, 11.0])]})
+    assert far.status_code == 422 and far.json()["detail"][0]["loc"] == ["body", "candidates", 0, "position", 2]
+    for bad in ({"spread": 10.0}, {"spread": -0.5}, {"preshape": [0.1] * 7}):
+        resp = http.post("/v1/rank", json={"object": "soda_can", "candidates": [cands[1], dict(cands[0], **bad)]})
+        assert resp.status_code == 422 and resp.json()["detail"][0]["loc"] == ["body", "candidates", 1], resp.text

@@ -86,8 +86,9 @@ class Ranker:
             (id, reason) and ``hand``.
 
         Raises:
-            InvalidRequest: a model that does not take grasp metrics, duplicate ids, or a pose
-                that is not a grasp (e.g. a quaternion far from unit norm).
+            InvalidRequest: a model that does not take grasp metrics, duplicate ids, a pose that
+                is not a grasp (e.g. a quaternion far from unit norm), or a spread or preshape
+                outside the hand's range.
         """
         hand = self.default_hand if hand_name is None else hand_name
         why = _rankable(entry)
@@ -102,9 +103,10 @@ class Ranker:
                     continue
                 seen.add(c["id"])
                 try:
-                    grasps.append(Grasp(id=c["id"], object=object_name, position=np.asarray(c["position"]),
-                                        quaternion=np.asarray(c["quaternion"]), spread=c["spread"],
-                                        preshape=c["preshape"]))
+                    g = Grasp(id=c["id"], object=object_name, position=np.asarray(c["position"]),
+                              quaternion=np.asarray(c["quaternion"]), spread=c["spread"], preshape=c["preshape"])
+                    self.hands[hand].joint_values(g.spread, g.preshape)  # the hand's range and preshape checks
+                    grasps.append(g)
                 except GraspLabError as exc:
                     errors.append(problem(["candidates", i], str(exc), "value_error"))
         if errors:

@@ -14,14 +14,21 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 __all__ = [
-    "Candidate", "Dropped", "ErrorBody", "Health", "ModelInfo", "Ranked", "RankRequest", "RankResponse",
-    "ScoreRequest", "ScoreResponse", "Value",
+    "Candidate", "Coordinate", "Dropped", "ErrorBody", "Health", "Joint", "ModelInfo", "Ranked", "RankRequest",
+    "RankResponse", "ScoreRequest", "ScoreResponse", "Value",
 ]
 
 #: A finite JSON number (an integer is accepted as a float).
 Value = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 
-_NAME = Field(default=None, min_length=1, max_length=200, description="A served model's name (default: the first given).")
+#: [m] A pose coordinate: within 10 m of the object's origin (further is no grasp of it).
+Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-10.0, le=10.0)]
+
+#: [rad or m] A joint value (spread, preshape): within ±10, beyond any hand's range.
+Joint = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-10.0, le=10.0)]
+
+_NAME = Field(default=None, min_length=1, max_length=200,
+              description="A served model's name (default: the first given).")
 
 
 class _Strict(BaseModel):
@@ -53,11 +60,12 @@ class Candidate(_Strict):
     """A candidate grasp: the hand pose in the object frame (position [m], unit quaternion w-x-y-z)."""
 
     id: str = Field(min_length=1, max_length=200)
-    position: Annotated[list[Value], Field(min_length=3, max_length=3)] = Field(description="[m] x, y, z.")
+    position: Annotated[list[Coordinate], Field(min_length=3, max_length=3)] = Field(
+        description="[m] x, y, z, each within ±10.")
     quaternion: Annotated[list[Value], Field(min_length=4, max_length=4)] = Field(
         description="w, x, y, z; normalised when within 10 % of unit norm.")
-    spread: Value = Field(default=0.0, description="[rad] spread angle (0 for hands without spread).")
-    preshape: Annotated[list[Value], Field(max_length=32)] | None = Field(
+    spread: Joint = Field(default=0.0, description="[rad] spread angle (0 for hands without spread).")
+    preshape: Annotated[list[Joint], Field(max_length=32)] | None = Field(
         default=None, description="Values of the hand's preshape joints [rad or m]; null: open.")
 
 
