@@ -65,7 +65,10 @@ def load_mesh(path: str | Path, units: str = "m") -> trimesh.Trimesh:
             f"{str(path)!r} is not a mesh file this reader knows; valid suffixes: {', '.join(MESH_SUFFIXES)}"
         )
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        # Scanned files can hold NaN vertex normals ("vn nan nan nan"); trimesh's vertex merge
+        # then warns casting them, and the normals are dropped below anyway.
+        with np.errstate(invalid="ignore"):
+            loaded = trimesh.load(path, force="mesh", process=True)
     except Exception as exc:  # trimesh raises many types for a bad file
         raise GeometryError(f"could not read {str(path)!r} as a mesh: {exc}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
