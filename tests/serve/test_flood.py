@@ -74,5 +74,6 @@ def test_good_requests_are_answered_during_a_flood_of_bad_ones(server, serve_dir
     statuses, latency, good_ok = asyncio.run(_flood(server.url, rows, want))
     assert sum(statuses.values()) == N_BAD and set(statuses) <= {404, 413, 422}
     assert good_ok >= 3, "the good client was starved"
+    assert max(latency) < 30.0, f"a good request waited {max(latency):.1f} s"
     with httpx.Client(base_url=server.url) as client:
         assert client.get("/healthz").json()["status"] == "ok"

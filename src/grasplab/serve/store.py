@@ -13,16 +13,19 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import threading
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from grasplab.errors import GraspLabError, ServeError
 from grasplab.learn.model_io import FittedModel, load_model
 
 __all__ = ["ModelEntry", "ModelStore", "model_specs"]
+
+log = logging.getLogger("grasplab.serve")
 
 
 def model_specs(args: list[str] | tuple[str, ...]) -> dict[str, Path]:
@@ -182,8 +185,7 @@ class ModelStore:
     def _replace(self, name: str, entry: ModelEntry, error: str, sig=None) -> None:
         """Keep ``entry`` serving, with the reason its file's change did not load."""
         if entry.reload_error != error or (sig is not None and sig != entry.signature):
-            kept = ModelEntry(**{**entry.__dict__, "reload_error": error,
-                                 "signature": entry.signature if sig is None else sig})
+            kept = replace(entry, reload_error=error, signature=entry.signature if sig is None else sig)
             self._set(name, kept)
 
     def _set(self, name: str, entry: ModelEntry) -> None:
@@ -197,7 +199,10 @@ class ModelStore:
 
         def loop():
             while not self._stop.wait(interval):
-                self.refresh()
+                try:
+                    self.refresh()
+                except Exception:  # keep watching: the models that serve stay as they are
+                    log.exception("checking the model files failed")
 
         self._thread = threading.Thread(target=loop, name="grasplab-model-reload", daemon=True)
         self._thread.start()
