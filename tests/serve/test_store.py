@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 
+from grasplab.cli import main
 from grasplab.errors import ModelFormatError, ServeError
 from grasplab.learn.model_io import load_model
 from grasplab.serve import InvalidRequest, ModelStore, ServeSettings, feature_matrix, is_loopback, model_specs
@@ -87,3 +88,14 @@ def test_the_command_says_what_to_install_without_the_serve_extra(serve_dir):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 1
     assert "grasplab serve needs grasplab[serve]: pip install 'grasplab[serve]'" in " ".join((out.stdout + out.stderr).split())
+
+
+def test_the_command_refuses_bad_start_up_options_before_listening(serve_dir, capsys):
+    model = str(serve_dir / "model.json")
+    assert main(["serve", model, str(serve_dir / "sub" / "model.json")]) == 1
+    assert "two models named 'model'" in capsys.readouterr().err
+    assert main(["serve", str(serve_dir / "missing.json")]) == 1
+    assert "cannot read missing.json" in " ".join(capsys.readouterr().err.split())
+    pytest.importorskip("mujoco")
+    assert main(["serve", model, "--object", "no_such_object"]) == 1
+    assert "no_such_object" in capsys.readouterr().err
