@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import socket
 import subprocess
 import sys
 
@@ -12,7 +13,7 @@ import pytest
 from grasplab.cli import main
 from grasplab.errors import ModelFormatError, ServeError
 from grasplab.learn.model_io import load_model
-from grasplab.serve import InvalidRequest, ModelStore, ServeSettings, feature_matrix, is_loopback, model_specs
+from grasplab.serve import InvalidRequest, ModelStore, ServeSettings, bind, feature_matrix, is_loopback, model_specs
 
 
 def test_model_specs_names_by_stem_or_given_name(tmp_path):
@@ -99,3 +100,13 @@ def test_the_command_refuses_bad_start_up_options_before_listening(serve_dir, ca
     pytest.importorskip("mujoco")
     assert main(["serve", model, "--object", "no_such_object"]) == 1
     assert "no_such_object" in capsys.readouterr().err
+
+
+def test_the_listening_socket_is_tcp_so_that_answers_go_out_without_nagle_delay():
+    sock = bind("127.0.0.1", 0)
+    try:
+        assert sock.proto == socket.IPPROTO_TCP and sock.getsockname()[0] == "127.0.0.1"
+        with pytest.raises(ServeError, match="cannot listen"):
+            bind("127.0.0.1", sock.getsockname()[1]).close()
+    finally:
+        sock.close()
