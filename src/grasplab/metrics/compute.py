@@ -234,7 +234,7 @@ def compute_metrics_batch(
         energy: g energy inputs (entries may be None), or None for none at all.
         config: metric parameters.
         workers: processes to spread the grasps over (1 = this process): joblib's loky
-            workers (:func:`grasplab.util.ordered_map`), started by the first call of a session
+            workers (:func:`grasplab.util.ordered_map`), started by the first call in a process
             (about a second) and reused by later calls.
         chunk_size: grasps computed together by array operations (and per task sent to a
             worker); the values do not depend on it.
@@ -263,7 +263,7 @@ def compute_metrics_batch(
         order = np.concatenate([np.argsort(-cost, kind="stable")[k::n_chunks] for k in range(n_chunks)])
     chunks = [[pairs[i] for i in order[k : k + chunk_size]] for k in range(0, g, chunk_size)]
     if workers > 1:
-        # loky processes are started once per session and reused by later calls (a pool per
+        # loky processes are started once per process and reused by later calls (a pool per
         # call would cost more than a call's work on a table of a few hundred grasps)
         parts = ordered_map(_chunk_metrics, [(chunk, obj, config) for chunk in chunks], workers)
     else:
