@@ -109,5 +109,6 @@ def test_fpr_outside_the_open_unit_interval_is_a_usage_error(tmp_path):
 
 
 def test_python_m_runs_the_command():
-    res = subprocess.run([sys.executable, "-m", "grasplab.cli", "--version"], capture_output=True, text=True, timeout=300)
+    res = subprocess.run([sys.executable, "-m", "grasplab.cli", "--version"], capture_output=True, text=True,
+                         timeout=300)
     assert res.returncode == 0 and "0.1.0" in res.stdout

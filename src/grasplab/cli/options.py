@@ -90,9 +90,11 @@ def _experience_spec(features, outcome, trial_cols, successes, n_trials, per_tri
 
 experience_options = option_group([
     click.option("--features", default="auto", show_default=True,
-                 help="Feature columns, comma-separated, or 'auto' (every numeric column that is not id/group/outcome)."),
+                 help="Feature columns, comma-separated, or 'auto' (every numeric column that is not "
+                      "id/group/outcome)."),
     click.option("--outcome", default=None, help="Success-rate column (values in [0, 1])."),
-    click.option("--trials", "trial_cols", default=None, help="Per-trial 0/1 columns, comma-separated (empty = not run)."),
+    click.option("--trials", "trial_cols", default=None,
+                 help="Per-trial 0/1 columns, comma-separated (empty = not run)."),
     click.option("--successes", default=None, help="Successes count column (with --n-trials)."),
     click.option("--n-trials", default=None, help="Trials count column (with --successes)."),
     click.option("--per-trial-rows", default=None, help="0/1 outcome column of a table with one row per trial."),

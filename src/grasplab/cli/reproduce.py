@@ -33,7 +33,8 @@ def reproduce():
               help="Length unit of --grasps-file's x, y, z.")
 @click.option("--trials", default=None, type=int, help="Shake trials per grasp (default 10).")
 @click.option("--repeats", default=None, type=int, help="80/20 splits (default 100).")
-@click.option("--curve-repeats", default=None, type=int, help="Splits per point of the PCA and learning curves (default 20).")
+@click.option("--curve-repeats", default=None, type=int,
+              help="Splits per point of the PCA and learning curves (default 20).")
 @workers_option()
 @click.option("--resume", is_flag=True, help="Continue a run in --out, skipping finished stages.")
 @click.option("--improve/--no-improve", default=True, show_default=True,

@@ -99,7 +99,8 @@ def simulate(grasps_path, setup, protocol, trials, workers, seed, batch_size, ba
 @_object_and_hand
 @click.option("--robust", is_flag=True, help="Add <metric>_mean/_std columns under pose and friction perturbation.")
 @seed_option(help="Seed of the perturbations.")
-@click.option("--out", required=True, type=click.Path(dir_okay=False), help="Grasp table with the metric columns (CSV or Parquet).")
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Grasp table with the metric columns (CSV or Parquet).")
 def metrics(grasps_path, setup, robust, seed, out):
     """Close each grasp kinematically and add the twelve metrics of goins-2016 Table 1 (docs/metrics.md)."""
     with progress_display() as progress:

@@ -22,7 +22,14 @@ from grasplab.cli.options import (
     seed_option,
     workers_option,
 )
-from grasplab.data import PAPER_COUNTS, ExperienceSpec, ExperienceTable, experience_from_frame, make_synthetic_experience, write_frame
+from grasplab.data import (
+    PAPER_COUNTS,
+    ExperienceSpec,
+    ExperienceTable,
+    experience_from_frame,
+    make_synthetic_experience,
+    write_frame,
+)
 from grasplab.learn.model_io import save_model
 from grasplab.learn.pipeline import PipelineSpec
 
@@ -34,7 +41,8 @@ _TABLE_FILE = click.Path(exists=True, dir_okay=False)
 @click.command()
 @seed_option(help="Seed of the generator.")
 @click.option("--trials", default=10, show_default=True, type=int, help="Shake trials per grasp.")
-@click.option("--scale", default=1.0, show_default=True, type=float, help="Multiply the per-object counts of the paper's Fig. 2.")
+@click.option("--scale", default=1.0, show_default=True, type=float,
+              help="Multiply the per-object counts of the paper's Fig. 2.")
 @click.option("--out", required=True, type=click.Path(dir_okay=False), help="CSV or Parquet file to write.")
 def generate(seed, trials, scale, out):
     """Write grasplab's synthetic experience table (docs/data-format.md: a stand-in for real data)."""
@@ -71,7 +79,8 @@ def _print_analysis(result: AnalysisResult) -> None:
 @seed_option()
 @workers_option()
 @click.option("--repeats", default=100, show_default=True, type=int, help="Stratified 80/20 splits (paper: 100).")
-@click.option("--curve-repeats", default=20, show_default=True, type=int, help="Splits per point of the PCA and learning curves.")
+@click.option("--curve-repeats", default=20, show_default=True, type=int,
+              help="Splits per point of the PCA and learning curves.")
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Folder for the report and tables.")
 def analyze(data, columns, spec, seed, workers, repeats, curve_repeats, out):
     """Screen the metrics, evaluate the GP on metric subsets and write a report (goins-2016 §3.3–3.5)."""
