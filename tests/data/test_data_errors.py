@@ -179,7 +179,7 @@ def test_per_trial_rows_needs_an_id_column(small_frame):
     (dict(features="finger_spread"), "write ['finger_spread'] for one column"),
     (dict(trials="trial_1"), "list of column names"),
     (dict(trials=[]), "at least one per-trial column"),
-    (dict(threshold=1.5), "option threshold == 1.5, must be <= 1.0"),
+    (dict(threshold=1.5), "option threshold must be <= 1.0, got 1.5"),
     (dict(threshold=0), "option threshold"),
     (dict(drop_missing="yes"), "drop_missing: must be True or False"),
     (dict(group=3), "option group: expected a column name"),

@@ -105,7 +105,7 @@ def test_custom_objects_and_trials():
 
 @pytest.mark.parametrize("counts, trials, message", [
     ({"pitcher": -1}, 10, "count >= 0"), ({"pitcher": 1.5}, 10, "count >= 0"),
-    ({"pitcher": 0}, 10, "at least one grasp"), ({"pitcher": 2}, 0, r"trials \(shake trials per grasp\) == 0, must be >= 1"),
+    ({"pitcher": 0}, 10, "at least one grasp"), ({"pitcher": 2}, 0, r"trials \(shake trials per grasp\) must be >= 1, got 0"),
 ])
 def test_bad_arguments(counts, trials, message):
     with pytest.raises(DataError, match=message):

@@ -38,7 +38,7 @@ def test_properties_and_read_only_arrays():
     (dict(ids=["a", "a", "c"]), "ids must be unique; repeated: 'a'"),
     (dict(ids=[1, 2, 3]), "ids: expected strings"),
     (dict(groups=["o1", "o2"]), "groups: expected length 3"),
-    (dict(threshold=0.0), r"ExperienceTable.threshold == 0.0, must be > 0.0"),
+    (dict(threshold=0.0), r"ExperienceTable.threshold must be > 0.0, got 0.0"),
 ])
 def test_construction_checks(over, message):
     with pytest.raises(DataError, match=message):

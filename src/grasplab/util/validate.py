@@ -18,8 +18,11 @@ def _checked(value, name, kind, error, **bounds):
         raise error(f"{name} must be {kind.__name__ if isinstance(kind, type) else 'a number'}, got {value!r}")
     try:
         return check_scalar(value, name, kind, **bounds)
-    except (TypeError, ValueError) as e:
-        raise error(f"{e}, got {value!r}") from None
+    except TypeError as e:  # "name must be an instance of int, not float."
+        raise error(f"{str(e).rstrip('.')}: {value!r}") from None
+    except ValueError as e:  # "name == 0, must be >= 1." -> "name must be >= 1, got 0"
+        rule = str(e).rstrip(".").rpartition(", must be ")[2]
+        raise error(f"{name} must be {rule}, got {value!r}") from None
 
 
 def check_count(value, name: str, minimum: int = 0, *, error: type[GraspLabError] = GraspLabError) -> int:
