@@ -75,6 +75,8 @@ def _error(resp, status):
     ({"rows": [{"x": float("inf")}]}, ["body", "rows", 0, "x"]),
     ({"rows": [{"x": "0.5"}]}, ["body", "rows", 0, "x"]),
     ({"rows": [{"x": True}]}, ["body", "rows", 0, "x"]),
+    ({"rows": [{"x": 1e101}]}, ["body", "rows", 0, "x"]),
+    ({"rows": [{"x": -1e300}]}, ["body", "rows", 0, "x"]),
     ({"rows": [[1, 2]]}, ["body", "rows", 0]),
     ({"rows": []}, ["body", "rows"]),
     ({}, ["body", "rows"]),
@@ -84,6 +86,14 @@ def _error(resp, status):
 def test_wrong_types_are_422_with_the_field_path(http, body, loc):
     detail = _error(http.post("/v1/score", content=json.dumps(body)), 422)
     assert loc in [d["loc"] for d in detail]
+
+
+def test_huge_values_within_the_bound_are_scored(http, serve_dir):
+    row = _rows(serve_dir, 1)[0]
+    big = [{k: (1e100 if i == j else v) for j, (k, v) in enumerate(row.items())} for i in range(len(row))]
+    resp = http.post("/v1/score", json={"rows": big})
+    assert resp.status_code == 200, resp.text
+    assert all(0.0 <= p <= 1.0 for p in resp.json()["p_good"])
 
 
 def test_missing_and_extra_features_name_row_and_feature(http, serve_dir):

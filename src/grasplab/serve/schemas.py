@@ -18,8 +18,10 @@ __all__ = [
     "RankResponse", "ScoreRequest", "ScoreResponse", "Value",
 ]
 
-#: A finite JSON number (an integer is accepted as a float).
-Value = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+#: A finite JSON number within ±1e100 (an integer is accepted as a float). No metric comes near
+#: the bound; past it a model's standardised inputs, their squares and kernel distances could
+#: overflow to inf.
+Value = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e100, le=1e100)]
 
 #: [m] A pose coordinate: within 10 m of the object's origin (further is no grasp of it).
 Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-10.0, le=10.0)]

@@ -82,7 +82,18 @@ def score_matrix(model: FittedModel, X: np.ndarray) -> dict[str, list]:
 
     Returns:
         ``p_good``, ``latent_mean``, ``latent_var`` (m,) floats and ``good`` (m,) bools.
+
+    Raises:
+        InvalidRequest: the model cannot score a row (an input so large that a standardised
+            value overflows, or a score that is not finite), naming the rows.
     """
-    prob, mean, var, good = model.predict(X)
+    try:
+        prob, mean, var, good = model.predict(X)
+    except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+        raise InvalidRequest([problem(["rows"], f"the model cannot score these rows: {exc}", "value_error")]) from None
+    bad = np.flatnonzero(~(np.isfinite(prob) & np.isfinite(mean) & np.isfinite(var)))
+    if bad.size:
+        raise InvalidRequest([problem(["rows", int(i)], "the model's score of this row is not finite (values far "
+                                      "outside the training range?)", "value_error") for i in bad[:MAX_LISTED_ERRORS]])
     return {"p_good": prob.tolist(), "latent_mean": mean.tolist(), "latent_var": var.tolist(),
             "good": np.asarray(good, dtype=bool).tolist()}
