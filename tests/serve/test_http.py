@@ -59,7 +59,10 @@ def test_score_agrees_with_predict_to_the_last_bit(http, serve_dir, tmp_path):
 
 def test_score_keeps_request_order(http, serve_dir):
     rows = _rows(serve_dir, 20)
-    forward = http.post("/v1/score", json={"rows": rows}).json()
+    resp = http.post("/v1/score", json={"rows": rows})
+    timing = " ".join(resp.headers.get_list("server-timing"))
+    assert "app;dur=" in timing and "model;dur=" in timing  # what bench_serve.py reads
+    forward = resp.json()
     backward = http.post("/v1/score", json={"rows": rows[::-1]}).json()
     assert backward["p_good"] == forward["p_good"][::-1]
     assert forward["good"] == [p >= forward["decision_threshold"] for p in forward["p_good"]]
