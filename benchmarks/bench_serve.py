@@ -107,14 +107,16 @@ def pct(a: np.ndarray, q: float) -> float:
     return float(np.percentile(a, q)) if a.size else float("nan")
 
 
-def score_figures(url: str, rows: list[dict], model, args) -> list[str]:
-    body = json.dumps({"rows": rows}).encode()
-    X = np.array([[r[n] for n in model.feature_names] for r in rows])
-    alone = 1000 * best_of(lambda: model.predict(X), 5)
+def score_figures(url: str, all_rows: list[dict], model, args) -> list[str]:
+    """The concurrent run, then one client alone with the same rows and with a single row."""
     out = []
-    for clients, requests in ((args.clients, args.requests), (1, max(10, args.requests // 20))):
-        res = load_run(url, body, clients, requests, args.seconds)
-        res = asyncio.run(res)
+    for n_rows, clients, requests in ((len(all_rows), args.clients, args.requests),
+                                      (len(all_rows), 1, max(10, args.requests // 20)), (1, 1, 50)):
+        rows = all_rows[:n_rows]
+        body = json.dumps({"rows": rows}).encode()
+        X = np.array([[r[n] for n in model.feature_names] for r in rows])
+        alone = 1000 * best_of(lambda: model.predict(X), 5)  # noqa: B023 - called at once
+        res = asyncio.run(load_run(url, body, clients, requests, args.seconds))
         n = res["app_ms"].size
         app, mdl, cli = res["app_ms"], res["model_ms"], res["client_ms"]
         print(f"{clients} clients x {len(rows)} rows: {n} answers in {res['wall_s']:.1f} s "
@@ -128,8 +130,8 @@ def score_figures(url: str, rows: list[dict], model, args) -> list[str]:
                  f"{res['errors']} errors")
         ratio = (f"x{pct(app, 50) / alone:.2f} of predict alone in-process ({alone:.1f} ms); "
                  f"target p50 5 ms: x{pct(app, 50) / 5:.1f}")
-        out.append(row(f"/v1/score, {len(rows):,} rows, {clients} client{'s' if clients > 1 else ''}", value, ratio,
-                       args.command))
+        out.append(row(f"/v1/score, {len(rows):,} row{'s' if len(rows) > 1 else ''}, {clients} "
+                       f"client{'s' if clients > 1 else ''}", value, ratio, args.command))
     return out
 
 

@@ -9,6 +9,7 @@ bits for the same rows scored in one batch.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import itemgetter
 
 import numpy as np
 
@@ -55,9 +56,13 @@ def feature_matrix(rows: Sequence[dict[str, float]], features: Sequence[str], ma
                                       "too_long")])
     names = tuple(features)
     wanted = set(names)
+    if all(row.keys() == wanted for row in rows):
+        pick = itemgetter(*names)
+        X = np.array([pick(row) for row in rows], dtype=np.float64)
+        return X.reshape(len(rows), len(names))
     errors: list[dict] = []
     for i, row in enumerate(rows):
-        if len(row) == len(names) and row.keys() == wanted:
+        if row.keys() == wanted:
             continue
         for name in names:
             if name not in row:
@@ -68,9 +73,7 @@ def feature_matrix(rows: Sequence[dict[str, float]], features: Sequence[str], ma
                                       "extra_forbidden"))
         if len(errors) >= MAX_LISTED_ERRORS:
             break
-    if errors:
-        raise InvalidRequest(errors[:MAX_LISTED_ERRORS])
-    return np.array([[row[name] for name in names] for row in rows], dtype=np.float64).reshape(len(rows), len(names))
+    raise InvalidRequest(errors[:MAX_LISTED_ERRORS])
 
 
 def score_matrix(model: FittedModel, X: np.ndarray) -> dict[str, list]:
