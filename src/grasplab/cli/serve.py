@@ -12,22 +12,10 @@ from pathlib import Path
 import click
 
 from grasplab.cli.display import console, out_console
-from grasplab.errors import GraspLabError, ServeError
+from grasplab.cli.extras import missing_package, needs_extra
+from grasplab.errors import ServeError
 
-__all__ = ["COMMANDS", "INSTALL_SERVE", "SERVE_PACKAGES"]
-
-#: The packages of ``grasplab[serve]``.
-SERVE_PACKAGES = ("fastapi", "uvicorn", "httpx", "starlette", "pydantic", "anyio")
-
-INSTALL_SERVE = "pip install 'grasplab[serve]'"
-_SIM_PACKAGES = ("mujoco", "trimesh", "coacd", "networkx", "mink")
-
-
-def _missing(exc: ModuleNotFoundError, packages: tuple[str, ...], extra: str, install: str, what: str) -> None:
-    """Raise the message that names the extra to install, if ``exc`` is one of its packages."""
-    missing = (exc.name or "").partition(".")[0]
-    if missing in packages:
-        raise GraspLabError(f"{what} needs grasplab[{extra}]: {install} (no module named {missing!r})") from None
+__all__ = ["COMMANDS"]
 
 
 def _ranker(objects: tuple[str, ...], hands: tuple[str, ...], units: str):
@@ -37,7 +25,9 @@ def _ranker(objects: tuple[str, ...], hands: tuple[str, ...], units: str):
         from grasplab.hands import get_hand
         from grasplab.serve.ranking import Ranker
     except ModuleNotFoundError as exc:
-        _missing(exc, _SIM_PACKAGES, "sim", "pip install 'grasplab[sim]'", "grasplab serve --object")
+        missing = missing_package(exc, "sim")
+        if missing:
+            raise needs_extra("grasplab serve --object", "sim", missing) from None
         raise
     loaded = {}
     for spec in objects:
@@ -77,7 +67,9 @@ def serve(models, objects, units, hands, host, port, token_file, max_body_bytes,
     try:
         from grasplab.serve import ModelStore, ServeSettings, is_loopback, model_specs, run
     except ModuleNotFoundError as exc:
-        _missing(exc, SERVE_PACKAGES, "serve", INSTALL_SERVE, "grasplab serve")
+        missing = missing_package(exc, "serve")
+        if missing:
+            raise needs_extra("grasplab serve", "serve", missing) from None
         raise
     token = None
     if token_file is not None:

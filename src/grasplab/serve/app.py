@@ -14,14 +14,13 @@ from __future__ import annotations
 import logging
 import time
 from contextlib import asynccontextmanager
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import anyio
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
-from pydantic import ValidationError
-from pydantic_core import to_json
+from pydantic import TypeAdapter, ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from threadpoolctl import threadpool_limits
 
@@ -50,10 +49,13 @@ class NotFound(Exception):
     """An unknown model or object name (answered 404)."""
 
 
+#: pydantic's JSON writer: the shortest text that reads back as the same float64 (as json.dumps
+#: writes), in a tenth of the time on a 1,000-row answer.
+_WRITER = TypeAdapter(Any)
+
+
 def _json(data: dict | list, status: int = 200, headers: dict | None = None) -> Response:
-    # pydantic's JSON writer: the shortest text that reads back as the same float64 (as
-    # json.dumps writes), in a tenth of the time on a 1,000-row answer
-    return Response(to_json(data), status_code=status, media_type="application/json", headers=headers)
+    return Response(_WRITER.dump_json(data), status_code=status, media_type="application/json", headers=headers)
 
 
 def _timed(fn, *args):
