@@ -5,7 +5,12 @@ pipeline, single-metric threshold classifiers, and JSON model files.
 """
 
 from grasplab.learn.gp import BinomialGPClassifier, GPClassifier
+from grasplab.learn.model_io import FittedModel, load_model, save_model
+from grasplab.learn.pipeline import PipelineSpec, make_pipeline
 from grasplab.learn.preprocess import TTestSelector, ZScore
 from grasplab.learn.threshold import ThresholdClassifier
 
-__all__ = ["BinomialGPClassifier", "GPClassifier", "TTestSelector", "ThresholdClassifier", "ZScore"]
+__all__ = [
+    "BinomialGPClassifier", "FittedModel", "GPClassifier", "PipelineSpec", "TTestSelector", "ThresholdClassifier",
+    "ZScore", "load_model", "make_pipeline", "save_model",
+]
