@@ -15,7 +15,8 @@ import pytest
 import grasplab.cli.reproduce
 import grasplab.cli.simulation
 from grasplab.cli import SIM_COMMANDS, cli, sim_commands
-from grasplab.cli.extras import missing_package
+from grasplab.cli.extras import missing_package, requires_extra
+from grasplab.errors import GraspLabError
 
 #: The layers that need grasplab[sim]; a table command's module imports none of them.
 SIM_LAYERS = ("grasplab.sim", "grasplab.grasps", "grasplab.geometry", "grasplab.hands", "grasplab.experiments",
@@ -142,3 +143,13 @@ def test_missing_package_names_only_an_extras_packages():
     assert missing_package(ModuleNotFoundError("x", name="grasplab.sim"), "sim") is None
     assert missing_package(ModuleNotFoundError("x", name="fastapi"), "sim") is None
     assert missing_package(ModuleNotFoundError("x", name="fastapi"), "serve") == "fastapi"
+
+
+def test_requires_extra_turns_only_the_extras_packages_into_the_message():
+    with pytest.raises(GraspLabError, match=r"grasplab serve needs grasplab\[serve\]: pip install 'grasplab\[serve\]' "
+                                            r"\(no module named 'uvicorn'\)"):
+        with requires_extra("serve", "grasplab serve"):
+            raise ModuleNotFoundError("no uvicorn", name="uvicorn")
+    with pytest.raises(ModuleNotFoundError):
+        with requires_extra("serve", "grasplab serve"):
+            raise ModuleNotFoundError("no grasplab.nothing", name="grasplab.nothing")

@@ -8,9 +8,12 @@ names: pillow is ``PIL``).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 from grasplab.errors import GraspLabError
 
-__all__ = ["EXTRA_PACKAGES", "install_command", "missing_package", "needs_extra"]
+__all__ = ["EXTRA_PACKAGES", "install_command", "missing_package", "needs_extra", "requires_extra"]
 
 #: The import names of each extra's packages.
 EXTRA_PACKAGES = {
@@ -33,3 +36,19 @@ def missing_package(exc: ModuleNotFoundError, extra: str) -> str | None:
 def needs_extra(what: str, extra: str, missing: str) -> GraspLabError:
     """The error for ``what`` (e.g. "grasplab sample") when package ``missing`` of ``extra`` is absent."""
     return GraspLabError(f"{what} needs grasplab[{extra}]: {install_command(extra)} (no module named {missing!r})")
+
+
+@contextmanager
+def requires_extra(extra: str, what: str) -> Iterator[None]:
+    """A block whose ModuleNotFoundError for a package of ``extra`` becomes :func:`needs_extra`'s error.
+
+    Any other ModuleNotFoundError passes unchanged (a missing grasplab module is a bug, not an
+    extra to install).
+    """
+    try:
+        yield
+    except ModuleNotFoundError as exc:
+        missing = missing_package(exc, extra)
+        if missing is None:
+            raise
+        raise needs_extra(what, extra, missing) from None
