@@ -14,7 +14,9 @@ import pytest
 
 import grasplab.cli.reproduce
 import grasplab.cli.simulation
-from grasplab.cli import SIM_COMMANDS, cli, sim_commands
+import click
+
+from grasplab.cli import COMMANDS, cli
 from grasplab.cli.extras import missing_package, requires_extra
 from grasplab.errors import GraspLabError
 
@@ -123,18 +125,30 @@ def test_simulation_commands_say_what_to_install(core, args):
     assert not (folder / "g.csv").exists() and not (folder / "run").exists()
 
 
-def test_the_stand_in_names_are_the_modules_commands():
-    for module, names in SIM_COMMANDS.items():
-        commands = {"grasplab.cli.simulation": grasplab.cli.simulation,
-                    "grasplab.cli.reproduce": grasplab.cli.reproduce}[module].COMMANDS
-        assert tuple(c.name for c in commands) == names
-        assert all(cli.commands[name] is c for name, c in zip(names, commands))
+def test_the_command_table_matches_the_modules_commands():
+    modules = {"grasplab.cli.simulation": grasplab.cli.simulation, "grasplab.cli.reproduce": grasplab.cli.reproduce}
+    ctx = click.Context(cli)
+    for name, entry in COMMANDS.items():
+        command = cli.get_command(ctx, name)
+        assert command.name == name
+        assert command.get_short_help_str(limit=80) == entry.summary, name
+        if entry.module in modules:
+            assert command in modules[entry.module].COMMANDS
+    defined = {c.name for m in modules.values() for c in m.COMMANDS}
+    assert defined <= set(COMMANDS)
+
+
+def test_help_and_version_import_no_layer():
+    code = ("import sys; from grasplab.cli import main; main(['--help']); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('sklearn', 'mujoco', 'trimesh', 'pandas')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
 
 
 def test_a_missing_module_that_is_not_a_sim_package_still_raises(monkeypatch):
     monkeypatch.setitem(sys.modules, "grasplab.cli.simulation", None)
     with pytest.raises(ModuleNotFoundError):
-        sim_commands("grasplab.cli.simulation", SIM_COMMANDS["grasplab.cli.simulation"])
+        cli.get_command(click.Context(cli), "sample")
 
 
 def test_missing_package_names_only_an_extras_packages():

@@ -64,8 +64,12 @@ def test_options_keep_their_order_in_the_help():
     assert [o for o in listed if o in order] == order
 
 
+def _command(name, group=cli):
+    return group.get_command(click.Context(group), name)
+
+
 def _choices(command, param, group=cli):
-    option = next(p for p in group.commands[command].params if p.name == param)
+    option = next(p for p in _command(command, group).params if p.name == param)
     return tuple(option.type.choices)
 
 
@@ -78,9 +82,9 @@ def test_choices_come_from_the_registries():
     for command in ("sample", "metrics", "simulate", "scene", "render", "improve"):
         assert _choices(command, "units") == tuple(UNITS)
         assert _choices(command, "up") == tuple(UP_AXES)
-        hand = next(p for p in cli.commands[command].params if p.name == "hand")
+        hand = next(p for p in _command(command).params if p.name == "hand")
         assert all(name in hand.help for name in HAND_NAMES)
-    assert _choices("goins", "grasps_units", group=cli.commands["reproduce"]) == tuple(UNITS)
+    assert _choices("goins", "grasps_units", group=_command("reproduce")) == tuple(UNITS)
 
 
 @pytest.mark.parametrize("command", ["sample", "improve", "simulate", "objects", "reproduce"])

@@ -13,59 +13,97 @@ from __future__ import annotations
 
 import importlib
 import sys
+from dataclasses import dataclass
+from importlib.util import find_spec
 
 import click
 
 from grasplab import __version__
 from grasplab.cli.display import console, print_error
-from grasplab.cli.extras import install_command, missing_package, needs_extra
-from grasplab.cli.serve import COMMANDS as SERVE_COMMANDS
-from grasplab.cli.tables import COMMANDS as TABLE_COMMANDS
+from grasplab.cli.extras import EXTRA_PACKAGES, install_command, missing_package, needs_extra
 from grasplab.errors import GraspLabError
 
-__all__ = ["SIM_COMMANDS", "cli", "main", "sim_commands"]
+__all__ = ["COMMANDS", "CommandEntry", "cli", "main"]
 
-#: The command modules that need ``grasplab[sim]``, with the names of the commands each defines.
-SIM_COMMANDS = {
-    "grasplab.cli.simulation": ("objects", "sample", "metrics", "simulate", "scene", "render", "improve"),
-    "grasplab.cli.reproduce": ("reproduce",),
+
+@dataclass(frozen=True)
+class CommandEntry:
+    """Where a command lives: its module, the extra it needs (None: the core) and its summary."""
+
+    module: str
+    extra: str | None
+    summary: str
+
+
+_TABLES, _SIM, _SERVE = "grasplab.cli.tables", "grasplab.cli.simulation", "grasplab.cli.serve"
+
+#: Every command. ``grasplab --help`` lists them from here and a command's module is imported only
+#: when it runs, so start-up imports no layer (they cost seconds: scikit-learn, MuJoCo, trimesh).
+#: A test checks each summary against its command's own help.
+COMMANDS: dict[str, CommandEntry] = {
+    "generate": CommandEntry(_TABLES, None, "Write grasplab's synthetic experience table (docs/data-format.md: a stand-in..."),
+    "analyze": CommandEntry(_TABLES, None, "Screen the metrics, evaluate the GP on metric subsets and write a report..."),
+    "fit": CommandEntry(_TABLES, None, "Fit the pipeline on a table and save it with its decision threshold at --fpr."),
+    "predict": CommandEntry(_TABLES, None, "Append P(good), latent mean and variance, and the good/bad decision to a table."),
+    "demo": CommandEntry(_TABLES, None, "The learning half on grasplab's synthetic table: analysis → model → scores."),
+    "serve": CommandEntry(_SERVE, None, "Serve model files over HTTP: POST /v1/score, /v1/rank; GET /v1/models,..."),
+    "objects": CommandEntry(_SIM, "sim", "List the built-in objects with size and mass."),
+    "sample": CommandEntry(_SIM, "sim", "Sample varied, collision-free grasps of one object (docs/protocols.md, \"Grasp..."),
+    "metrics": CommandEntry(_SIM, "sim", "Close each grasp kinematically and add the twelve metrics of goins-2016 Table..."),
+    "simulate": CommandEntry(_SIM, "sim", "Run shake trials of every grasp in MuJoCo (docs/protocols.md)."),
+    "scene": CommandEntry(_SIM, "sim", "Write a MuJoCo scene of one grasp (open it with python -m mujoco.viewer..."),
+    "render": CommandEntry(_SIM, "sim", "Render one grasp offscreen to a PNG (EGL or OSMesa; a clear message where..."),
+    "improve": CommandEntry(_SIM, "sim", "Move each grasp to a nearby one the model scores higher (goins-2016 Algorithm..."),
+    "reproduce": CommandEntry("grasplab.cli.reproduce", "sim", "End-to-end reproductions of the papers in simulation."),
 }
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+def _installed(extra: str | None) -> bool:
+    return extra is None or all(find_spec(p) is not None for p in EXTRA_PACKAGES[extra])
+
+
+def _stand_in(name: str, extra: str, missing: str) -> click.Command:
+    """A stand-in for command ``name`` that says which extra to install (``missing``: the absent package)."""
+
+    def fail(args):
+        raise needs_extra(f"grasplab {name}", extra, missing)
+
+    return click.Command(name, callback=fail, params=[click.Argument(["args"], nargs=-1, type=click.UNPROCESSED)],
+                         help=f"(needs grasplab[{extra}]: {install_command(extra)})", add_help_option=False,
+                         context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
+
+
+class _LazyGroup(click.Group):
+    """A group whose commands come from :data:`COMMANDS`, each module imported when its command runs."""
+
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        entry = COMMANDS.get(name)
+        if entry is None:
+            return None
+        try:
+            module = importlib.import_module(entry.module)
+        except ModuleNotFoundError as exc:
+            missing = missing_package(exc, entry.extra) if entry.extra else None
+            if missing is None:
+                raise
+            return _stand_in(name, entry.extra, missing)
+        return {command.name: command for command in module.COMMANDS}[name]
+
+    def format_commands(self, ctx, formatter):
+        rows = [(name, e.summary if _installed(e.extra) else f"(needs grasplab[{e.extra}]: {install_command(e.extra)})")
+                for name, e in sorted(COMMANDS.items())]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="grasplab")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
 def cli(debug):
     """grasplab: learn which robot grasps will hold."""
-
-
-def _needs_sim(name: str, missing: str) -> click.Command:
-    """A stand-in for command ``name`` that says which extra to install (``missing``: the absent package)."""
-
-    def fail(args):
-        raise needs_extra(f"grasplab {name}", "sim", missing)
-
-    return click.Command(name, callback=fail, params=[click.Argument(["args"], nargs=-1, type=click.UNPROCESSED)],
-                         help=f"(needs grasplab[sim]: {install_command('sim')})", add_help_option=False,
-                         context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-
-
-def sim_commands(module: str, names: tuple[str, ...]) -> tuple[click.Command, ...]:
-    """The commands of ``module``, or stand-ins named ``names`` where a ``grasplab[sim]`` package is missing."""
-    try:
-        return importlib.import_module(module).COMMANDS
-    except ModuleNotFoundError as exc:
-        missing = missing_package(exc, "sim")
-        if missing is None:
-            raise
-        return tuple(_needs_sim(name, missing) for name in names)
-
-
-for _command in (*TABLE_COMMANDS, *SERVE_COMMANDS):
-    cli.add_command(_command)
-for _module, _names in SIM_COMMANDS.items():
-    for _command in sim_commands(_module, _names):
-        cli.add_command(_command)
 
 
 def main(argv=None) -> int:

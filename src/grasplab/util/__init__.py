@@ -7,17 +7,18 @@
 * :mod:`~grasplab.util.tables` — CSV / Parquet tables, chosen by file suffix.
 * :mod:`~grasplab.util.validate` — scalar checks that raise the caller's layer error.
 
-Nothing here imports another grasplab layer (only ``grasplab.errors``).
+Nothing here imports another grasplab layer (only ``grasplab.errors``). The names load on first
+use (lazy_loader, as the package root does), so that a caller of ``util.Progress`` does not pay
+for pandas and scikit-learn, which ``tables`` and ``validate`` import.
 """
 
-from grasplab.util.arrays import frozen, readonly
-from grasplab.util.files import atomic_write, write_json
-from grasplab.util.parallel import check_n_jobs, ordered_map, thread_map
-from grasplab.util.progress import Progress, stage_progress
-from grasplab.util.tables import read_frame, write_frame
-from grasplab.util.validate import check_count, check_fraction, check_real
+import lazy_loader
 
-__all__ = [
-    "Progress", "atomic_write", "check_count", "check_fraction", "check_n_jobs", "check_real", "frozen",
-    "ordered_map", "read_frame", "readonly", "stage_progress", "thread_map", "write_frame", "write_json",
-]
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
+    "arrays": ["frozen", "readonly"],
+    "files": ["atomic_write", "write_json"],
+    "parallel": ["check_n_jobs", "ordered_map", "thread_map"],
+    "progress": ["Progress", "stage_progress"],
+    "tables": ["read_frame", "write_frame"],
+    "validate": ["check_count", "check_fraction", "check_real"],
+})
