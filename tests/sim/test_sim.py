@@ -166,7 +166,7 @@ def test_resume_after_interrupt_and_process_independence(tmp_path):
     class Kill(Exception):
         pass
 
-    def die(done, total):
+    def die(stage, done, total):
         if done >= 2:
             raise Kill
 

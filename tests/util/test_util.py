@@ -16,7 +16,6 @@ from grasplab.util import (
     frozen,
     ordered_map,
     readonly,
-    stage_progress,
     thread_map,
     write_json,
 )
@@ -73,14 +72,6 @@ def test_ordered_map_in_job_order_with_progress(n_jobs):
 
 def test_thread_map_in_item_order():
     assert thread_map(_square, list(range(10)), threads=3) == [k * k for k in range(10)]
-
-
-def test_stage_progress_binds_stage():
-    calls = []
-    bound = stage_progress(lambda *a: calls.append(a), "fit")
-    bound(1, 2)
-    assert calls == [("fit", 1, 2)]
-    assert stage_progress(None, "fit") is None
 
 
 def test_scalar_checks_raise_the_layer_error_with_name_and_value():

@@ -22,7 +22,6 @@ from grasplab.learn.model_io import load_model
 from grasplab.search import METHODS, Objective
 from grasplab.sim import PROTOCOLS, render_grasp, write_scene
 from grasplab.sim import simulate as run_simulation
-from grasplab.util import stage_progress
 
 __all__ = ["COMMANDS"]
 
@@ -87,7 +86,7 @@ def simulate(grasps_path, setup, protocol, trials, workers, seed, batch_size, ba
     with progress_display() as progress:
         summary = run_simulation(grasps, setup.hand, setup.obj, out, protocol=protocol, trials=trials, seed=seed,
                                  workers=workers, resume=resume, batch_size=batch_size, backend=backend,
-                                 address=address, progress=stage_progress(progress, "trials"))
+                                 address=address, progress=progress)
     rate = summary.trials / summary.seconds if summary.seconds > 0 else float("nan")
     out_console.print(f"{summary.trials} trials ({summary.new_trials} new): success rate {summary.success_rate:.3f}, "
                       f"{summary.infeasible} infeasible, {summary.sim_error} sim errors, "
@@ -105,7 +104,7 @@ def metrics(grasps_path, setup, robust, seed, out):
     """Close each grasp kinematically and add the twelve metrics of goins-2016 Table 1 (docs/metrics.md)."""
     with progress_display() as progress:
         summary = run_metrics(grasps_path, setup.hand, setup.obj, out, robust=robust, seed=seed,
-                              progress=stage_progress(progress, "grasps"))
+                              progress=progress)
     out_console.print(str(summary))
     out_console.print(f"wrote {out}")
 
@@ -165,7 +164,7 @@ def improve(model_path, grasps_path, setup, target, method, budget, objective, l
     with progress_display() as progress:
         results = run_improve(model, grasps, setup.hand, setup.obj, out, method=method, target=target, budget=budget,
                               seed=seed, objective=Objective(objective, lcb_k),
-                              progress=stage_progress(progress, "grasps"))
+                              progress=progress)
     print_table(f"{method}: P(good) before → after", ("grasp", "before", "after", "evaluations", "stopped"), (
         (r.seed.id, f"{r.seed_score:.3f}", f"{r.score:.3f}", str(r.evaluations), r.stop_reason) for r in results))
     n_up = sum(r.improved for r in results)

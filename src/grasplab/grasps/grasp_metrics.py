@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import time
 import zlib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -61,6 +61,7 @@ from grasplab.metrics import (
     summarize,
 )
 from grasplab.sim.autograsp import AutograspParams, AutograspResult, AutoGrasper
+from grasplab.util import Progress
 
 __all__ = [
     "MetricsSummary",
@@ -291,7 +292,7 @@ def compute_grasp_metrics(
     params: AutograspParams = AutograspParams(),
     merge_radius: float = 0.002,
     grasper: AutoGrasper | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: Progress | None = None,
 ) -> pd.DataFrame:
     """Add the twelve Table 1 metrics (and optionally their robust versions) to a grasp table.
 
@@ -309,7 +310,7 @@ def compute_grasp_metrics(
         params: autograsp settings.
         merge_radius: [m] contacts of one link closer than this are merged (0: never).
         grasper: a prebuilt :class:`AutoGrasper` for this hand and object (else one is built).
-        progress: called as ``progress(done, total)`` after each batch.
+        progress: ``progress("metrics", done, total)`` after each batch, in grasps.
 
     Returns:
         The grasp table with columns ``METRIC_NAMES``, ``metrics_reason``, ``metrics_warning``
@@ -354,7 +355,7 @@ def compute_grasp_metrics(
             if g.object != obj.name:
                 warnings[i] = "; ".join(filter(None, [warnings[i], f"grasp names object {g.object!r}, computed on {obj.name!r}"]))
         if progress is not None:
-            progress(chunk[-1] + 1, n)
+            progress("metrics", chunk[-1] + 1, n)
     out = table.copy()
     for k, name in enumerate(METRIC_NAMES):
         out[name] = values[:, k]
@@ -388,7 +389,7 @@ def _robust_row(g: Grasp, hand, ag: AutoGrasper, geo, surface, config, model: Pe
 def run_metrics(grasps_path: str | Path, hand: str | Hand, obj: str | ObjectModel, out: str | Path,
                 robust: bool | PerturbationModel = False, seed: int = 0, units: str = "m",
                 config: MetricsConfig = MetricsConfig(),
-                progress: Callable[[int, int], None] | None = None) -> MetricsSummary:
+                progress: Progress | None = None) -> MetricsSummary:
     """``grasplab metrics GRASPS --hand H --object NAME|MESH --out TABLE [--robust]``.
 
     Args:
@@ -400,7 +401,7 @@ def run_metrics(grasps_path: str | Path, hand: str | Hand, obj: str | ObjectMode
         seed: seed of the perturbations.
         units: length unit of the grasp table's x, y, z.
         config: metric parameters.
-        progress: ``progress(done, total)``.
+        progress: ``progress("metrics", done, total)``, in grasps.
 
     Returns:
         The :class:`MetricsSummary` (the CLI prints it).

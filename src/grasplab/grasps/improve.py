@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -22,6 +22,7 @@ from grasplab.hands import Grasp, Hand, write_grasps
 from grasplab.learn.model_io import FittedModel
 from grasplab.report import HtmlReport, figures
 from grasplab.search import Objective, Perturbation, SearchResult, SearchSettings, improve_grasp
+from grasplab.util import Progress
 
 __all__ = ["path_table", "pc_map", "plot_search_map", "run_improve"]
 
@@ -113,7 +114,7 @@ def plot_search_map(model: FittedModel, result: SearchResult, path: Path, target
 def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: ObjectModel, out_dir: str | Path, *,
                 method: str = "alg1", target: float = 0.8, budget: int = 500, seed: int = 0,
                 objective: Objective = Objective(), perturbation: Perturbation | None = None,
-                max_figures: int = 4, progress: Callable[[int, int], None] | None = None) -> list[SearchResult]:
+                max_figures: int = 4, progress: Progress | None = None) -> list[SearchResult]:
     """``grasplab improve``: search from every grasp, write improved.csv, paths.csv, report.html.
 
     Args:
@@ -128,7 +129,7 @@ def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: Ob
         objective: P(good) or the LCB.
         perturbation: step sizes (default ``Perturbation.for_hand(hand)``).
         max_figures: Fig. 4 maps drawn (the first grasps).
-        progress: ``progress(done, total)`` after each grasp.
+        progress: ``progress("improve", done, total)`` after each grasp.
 
     Returns:
         One :class:`SearchResult` per grasp, in order. improved.csv holds each grasp's best
@@ -153,7 +154,7 @@ def run_improve(model: FittedModel, grasps: Sequence[Grasp], hand: Hand, obj: Ob
         results.append(improve_grasp(g, scorer, method, settings=settings, perturbation=pert,
                                      rng=np.random.default_rng([seed, k])))
         if progress is not None:
-            progress(k + 1, len(gl))
+            progress("improve", k + 1, len(gl))
     write_grasps([replace(r.best if r.best is not None else r.seed, id=r.seed.id) for r in results],
                  out / "improved.csv")
     path_table(results).to_csv(out / "paths.csv", index=False, float_format="%.10g")

@@ -199,7 +199,8 @@ def simulate(
         batch_size: trials per batch (= per shard).
         scene_params: simulation settings.
         backend: "local" (processes) or "ray" (``address`` of a cluster, or None for local Ray).
-        progress: optional callable(done_trials, total_trials) called after each batch.
+        progress: optional ``progress("trials", done, total)`` (:class:`grasplab.util.Progress`) after
+            each batch, in trials.
 
     Returns:
         The summary over all rows in ``out`` (new and resumed).
@@ -238,7 +239,7 @@ def simulate(
         tally.add((r.grasp_id, r.outcome) for r in records)
         n_done += len(records)
         if progress is not None:
-            progress(n_done, total)
+            progress("trials", n_done, total)
 
     if backend == "ray":
         run_ray(run_batch, hand, obj, scene_params, protocol, seed, batches, finished, address=address, workers=workers)

@@ -18,7 +18,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "arrays": ["frozen", "readonly"],
     "files": ["atomic_write", "write_json"],
     "parallel": ["check_n_jobs", "ordered_map", "thread_map"],
-    "progress": ["Progress", "stage_progress"],
+    "progress": ["Progress"],
     "tables": ["read_frame", "write_frame"],
     "validate": ["check_count", "check_fraction", "check_real"],
 })

@@ -15,9 +15,3 @@ class Progress(Protocol):
 
     def __call__(self, stage: str, done: int, total: int) -> None: ...
 
-
-def stage_progress(progress: Progress | None, stage: str):
-    """``progress`` bound to one stage, as a ``(done, total)`` callable (None stays None)."""
-    if progress is None:
-        return None
-    return lambda done, total: progress(stage, done, total)

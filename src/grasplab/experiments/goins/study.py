@@ -139,7 +139,7 @@ def simulate_stage(plan: StudyPlan, grasps: pd.DataFrame, sim_dir: Path, resume:
     before = 0
     for o, gl in _per_object(grasps, plan.objects):
 
-        def cb(done, n, before=before):
+        def cb(_stage, done, n, before=before):
             if progress is not None:
                 progress("trials", before + done, total)
 
