@@ -271,7 +271,8 @@ def overhead_sums(rounds, round0=0, repeats=5):
                         res[f"cpu_{which}"] += dc
                         best[which] = min(best[which], dt)
                         cbest[which] = min(cbest[which], dc)
-                    if n != row.steps or not np.array_equal(end, end_raw):
+                    steps = row["steps"] if isinstance(row, dict) else row.steps  # a baseline's row may be a dict
+                    if n != steps or not np.array_equal(end, end_raw):
                         raise SystemExit(f"replay of {g.id}/{t} differs from the run: not like-for-like")
                 for w in best:
                     res[f"min_{w}"] += best[w]
