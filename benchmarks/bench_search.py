@@ -147,7 +147,8 @@ def study(a, tmp: Path) -> None:
                             n_seeds=a.seeds, budget=a.budget, trials=a.trials, seed=a.seed, workers=2)
     print(json.dumps({m: {k: v for k, v in e.to_dict().items() if k != "per_object"} for m, e in res.items()}, indent=1,
                      default=str))
-    print(f"study wall time {time.perf_counter() - t:.1f} s; {load()}; report {out / 'report.html'}")
+    kept = f"; report {out / 'report.html'}" if a.out is not None else ""
+    print(f"study wall time {time.perf_counter() - t:.1f} s; {load()}{kept}")
 
 
 if __name__ == "__main__":
