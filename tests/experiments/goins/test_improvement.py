@@ -10,30 +10,7 @@ import pytest
 from grasplab.errors import SearchError
 from grasplab.experiments.goins.improvement import improvement_study, select_seeds
 from grasplab.experiments.goins.records import ImprovementEntry
-from grasplab.geometry import builtin_object
-from grasplab.grasps import GraspScorer, compute_grasp_metrics, sample_grasps
-from grasplab.hands import barrett_hand, read_grasps
-from grasplab.learn.model_io import FittedModel
-from grasplab.learn.pipeline import PipelineSpec, make_pipeline
-from grasplab.metrics import METRIC_NAMES
-
-
-@pytest.fixture(scope="module")
-def setup():
-    """40 sampled soda-can grasps; a real pipeline fitted on their metrics with 'good' meaning
-    an enclosed volume above the median, so the model's best region is known: large
-    ``volume_enclosed``."""
-    hand, obj = barrett_hand(), builtin_object("soda_can")
-    grasps = sample_grasps(obj, hand, 40, seed=1)
-    table = compute_grasp_metrics(grasps, hand, obj)
-    ok = table[table.metrics_reason == ""]
-    y = (ok.volume_enclosed > ok.volume_enclosed.median()).astype(int).to_numpy()
-    pipe = make_pipeline(PipelineSpec()).fit(ok[list(METRIC_NAMES)].to_numpy(), y)
-    model = FittedModel(pipe, tuple(METRIC_NAMES), 0.5, 0.05, 0.8, "test: volume_enclosed > median", len(y))
-    scorer = GraspScorer(model, hand, obj)
-    ev = scorer(grasps)
-    return {"hand": hand, "obj": obj, "grasps": grasps, "model": model, "scorer": scorer, "prob": ev.prob,
-            "table": table}
+from grasplab.hands import read_grasps
 
 
 def test_select_seeds_takes_turns_between_objects():
@@ -45,9 +22,9 @@ def test_select_seeds_takes_turns_between_objects():
 
 
 @pytest.mark.slow
-def test_tiny_table5_study(setup, tmp_path):
-    objects = {"soda_can": setup["obj"]}
-    out = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+def test_tiny_table5_study(soda_can_scorer, tmp_path):
+    objects = {"soda_can": soda_can_scorer["obj"]}
+    out = improvement_study(soda_can_scorer["model"], soda_can_scorer["grasps"], objects, soda_can_scorer["hand"], tmp_path,
                             methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
     assert set(out) == {"alg1", "cem+lcb"}
     for e in out.values():
@@ -69,11 +46,11 @@ def test_tiny_table5_study(setup, tmp_path):
     assert (tmp_path / "report.html").exists() and (tmp_path / "fig4-alg1.png").exists()
     assert len(read_grasps(tmp_path / "seeds.csv")) == 2
     # a rerun in the same folder resumes: the same grasps, the same trials, nothing new run
-    again = improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path,
+    again = improvement_study(soda_can_scorer["model"], soda_can_scorer["grasps"], objects, soda_can_scorer["hand"], tmp_path,
                               methods=("alg1", "cem+lcb"), n_seeds=2, budget=41, trials=2, workers=1, render=False)
     strip = lambda d: {m: replace(e, search_seconds=None) for m, e in d.items()}  # noqa: E731
     assert strip(again) == strip(out)
     with pytest.raises(SearchError, match="valid: alg1, cmaes, cem"):
-        improvement_study(setup["model"], setup["grasps"], objects, setup["hand"], tmp_path / "x", methods=("pso",))
+        improvement_study(soda_can_scorer["model"], soda_can_scorer["grasps"], objects, soda_can_scorer["hand"], tmp_path / "x", methods=("pso",))
     with pytest.raises(SearchError, match="no model of them"):
-        improvement_study(setup["model"], setup["grasps"], {}, setup["hand"], tmp_path / "y")
+        improvement_study(soda_can_scorer["model"], soda_can_scorer["grasps"], {}, soda_can_scorer["hand"], tmp_path / "y")
