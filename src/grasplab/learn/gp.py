@@ -18,7 +18,7 @@ from scipy.special import ndtr
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.multiclass import check_classification_targets, type_of_target
 from sklearn.utils.validation import check_is_fitted, validate_data
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from grasplab.errors import LearnError
 from grasplab.learn.gp_inference import (
@@ -51,8 +51,13 @@ INFERENCES = ("ep", "laplace")
 SINGLE_THREAD_ROWS = 1000
 
 
+#: Made once: ``threadpool_limits`` rescans the loaded libraries on every call (4-6 ms, as much as
+#: a whole prediction of a few rows).
+_THREADPOOLS = ThreadpoolController()
+
+
 def _blas_threads(n_rows: int):
-    return threadpool_limits(1 if n_rows < SINGLE_THREAD_ROWS else None, user_api="blas")
+    return _THREADPOOLS.limit(limits=1 if n_rows < SINGLE_THREAD_ROWS else None, user_api="blas")
 
 
 class _GPBase:

@@ -18,6 +18,7 @@ from sklearn.pipeline import Pipeline
 from grasplab import __version__
 from grasplab.errors import ModelFormatError
 from grasplab.learn.gp import GPClassifier
+from grasplab.learn.likelihoods import LIKELIHOODS
 from grasplab.learn.pipeline import _TruncatingPCA
 from grasplab.learn.preprocess import TTestSelector, ZScore
 
@@ -65,7 +66,7 @@ class FittedModel:
         inner = self.pipeline[:-1].transform(X) if len(self.pipeline) > 1 else X
         gp = self.pipeline.named_steps["gp"]
         mean, var = gp.predict_latent(inner)
-        prob = gp.predict_proba(inner)[:, 1]
+        prob = LIKELIHOODS[gp.likelihood].predict(mean, var)  # predict_proba's column, without a second pass
         return prob, mean, var, prob >= self.decision_threshold
 
 
