@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from grasplab.cli.display import console, out_console
-from grasplab.cli.extras import missing_package, needs_extra
+from grasplab.cli.extras import requires_extra
 from grasplab.errors import ServeError
 
 __all__ = ["COMMANDS"]
@@ -20,15 +20,10 @@ __all__ = ["COMMANDS"]
 
 def _ranker(objects: tuple[str, ...], hands: tuple[str, ...], units: str):
     """The objects and hands of ``/v1/rank``, loaded now so that a bad one fails at start-up."""
-    try:
+    with requires_extra("sim", "grasplab serve --object"):
         from grasplab.geometry import get_object
         from grasplab.hands import get_hand
         from grasplab.serve.ranking import Ranker
-    except ModuleNotFoundError as exc:
-        missing = missing_package(exc, "sim")
-        if missing:
-            raise needs_extra("grasplab serve --object", "sim", missing) from None
-        raise
     loaded = {}
     for spec in objects:
         is_file = Path(spec).is_file()
@@ -64,13 +59,8 @@ def serve(models, objects, units, hands, host, port, token_file, max_body_bytes,
 
     MODEL is a model file from `grasplab fit`, named by its stem, or NAME=PATH.
     """
-    try:
+    with requires_extra("serve", "grasplab serve"):
         from grasplab.serve import ModelStore, ServeSettings, is_loopback, model_specs, run
-    except ModuleNotFoundError as exc:
-        missing = missing_package(exc, "serve")
-        if missing:
-            raise needs_extra("grasplab serve", "serve", missing) from None
-        raise
     token = None
     if token_file is not None:
         token = Path(token_file).read_text(encoding="utf-8").strip()
