@@ -47,4 +47,4 @@ def test_quick_start_runs(tmp_path):
     assert len(lines) == 6  # the five best candidates
     p = [float(line.split()[2]) for line in lines[1:]]
     assert p == sorted(p, reverse=True) and all(0.0 <= v <= 1.0 for v in p)
-    assert (tmp_path / "runs" / "can").is_dir()
+    assert (tmp_path / "runs" / "bottle").is_dir()

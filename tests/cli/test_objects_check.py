@@ -50,13 +50,13 @@ def test_wrong_units_make_the_object_too_large(tmp_path, capsys):
 
 
 def test_a_sheet_is_too_thin_for_the_parallel_jaw_steps(tmp_path, capsys):
-    sheet = trimesh.creation.box((60.0, 60.0, 0.3))  # mm
+    sheet = trimesh.creation.box((60.0, 60.0, 0.2))  # mm
     path = tmp_path / "sheet.stl"
     sheet.export(path)
     assert main(["objects", "--check", "--object", str(path), "--units", "mm", "--mass", "0.01",
                  "--decomposition", "hull", "--hand", "parallel_jaw", *FAST]) == 0
     out, _ = _text(capsys)
-    assert "sheet: too thin for the parallel_jaw hand: 0.3 mm at its thinnest, under the 0.4 mm" in out
+    assert "sheet: too thin for the parallel_jaw hand: 0.2 mm at its thinnest, under the 0.3 mm" in out
 
 
 def test_object_is_for_check():

@@ -39,7 +39,7 @@ def test_parallel_jaw_opening_and_step():
     h = parallel_jaw()
     size = hand_size(h)
     assert size.opening == pytest.approx(h.max_opening, abs=1e-9)
-    assert size.tip_step == pytest.approx(h.closing_speed * 0.004)
+    assert size.tip_step == pytest.approx(h.closing_speed * size.timestep)
 
 
 def test_objects_too_large_too_thin_and_fitting():

@@ -46,9 +46,10 @@ def test_free_fingers_close_coupled_at_the_bh8_speed(fixed_can):
     dq = np.diff(q[start:], axis=0)  # from the first chunk above the ratchet's zero clamp
     assert np.allclose(dq[:, DIST], RATIO * dq[:, PROX], atol=2e-3)
     assert np.allclose(q[-1, PROX], 2.44, atol=0.01) and np.allclose(q[-1, DIST], 0.84, atol=0.01)
-    # 2.44 rad at 2.44 rad/s: about 1 s from open to closed (chunks of 20 ms)
+    # 2.44 rad at 2.44 rad/s: about 1 s from open to closed (chunks of control_steps steps)
+    chunk = fixed_can.params.timestep * fixed_can.params.control_steps
     reached = np.flatnonzero((q[:, PROX] >= 2.43).all(axis=1))[0]
-    assert 0.9 <= (reached - start + 1) * 0.02 <= 1.2
+    assert 0.9 <= (reached - start + 1) * chunk <= 1.2
 
 
 def test_distal_contact_stops_the_whole_finger(fixed_can):
@@ -69,8 +70,8 @@ def test_proximal_contact_releases_the_clutch_and_the_distal_closes_on(fixed_can
         before = np.diff(q[start:t, [p, d]], axis=0)
         assert np.allclose(before[:, 1], RATIO * before[:, 0], atol=2e-3)  # coupled while free
         # the proximal link holds where the clutch let go; what it still turns (< one controller
-        # update of travel, 2.44 rad/s x 20 ms) is its sinking into the soft contact under the
+        # update of travel at 2.44 rad/s) is its sinking into the soft contact under the
         # preload, about 1 mm at the link
-        assert q[-1, p] - q[t, p] < 0.049
+        assert q[-1, p] - q[t, p] < 2.44 * fixed_can.params.timestep * fixed_can.params.control_steps
         assert q[-1, d] - q[t, d] > 0.3  # the distal link closes on, to its limit here
         assert q[-1, d] == pytest.approx(0.84, abs=0.02)

@@ -3,7 +3,10 @@
 The grasp: the BarrettHand from straight above a TV remote lying on the table, fingertips on
 the table beside its 22 mm sides (F1 and F2 on one side, F3 on the other): 12 + 12 + 24 N of
 normal force at pad friction 0.9 hold its 1.3 N weight 30 times over, so by Coulomb's law it
-cannot slide. See docs/protocols.md, "Friction creep and the set-point staircase".
+cannot slide. See docs/protocols.md, "Friction creep and the set-point staircase" and "Contact
+model": the two defects were found under pyramidal cones at impratio 1 (``PYRAMIDAL``, the
+contact model before the present one), where the no-slip solver is the only cure for creep;
+elliptic cones at impratio 10 (the default) also stop it.
 """
 
 import numpy as np
@@ -15,6 +18,7 @@ from grasplab.sim.trial import interpolated_setpoints
 
 PINCH = Grasp("pinch", "remote_control", [0.0, 0.0, 0.1565], [0.0, 0.0, 1.0, 0.0], spread=0.0)
 HOLD = GoinsProtocol(axes=(), settle_time=2.0)  # lift, then hold still for 2 s
+PYRAMIDAL = dict(cone="pyramidal", impratio=1.0, timestep=0.004, contact_timeconst=0.008)
 
 
 def scene(**params):
@@ -25,13 +29,15 @@ def test_a_held_fingertip_grasp_does_not_creep():
     still = run_trial(scene(), PINCH, HOLD, 0, 1)
     assert still.outcome == "success" and still.displacement_m < 1e-3, still
     # MuJoCo's soft friction alone lets the remote slide out of the fingertips
-    creeping = run_trial(scene(noslip_iterations=0), PINCH, HOLD, 0, 1)
+    creeping = run_trial(scene(**PYRAMIDAL, noslip_iterations=0), PINCH, HOLD, 0, 1)
     assert creeping.displacement_m > 3e-3, creeping
+    assert run_trial(scene(**PYRAMIDAL), PINCH, HOLD, 0, 1).displacement_m < 1e-3  # the no-slip solver cures it
+    assert run_trial(scene(noslip_iterations=0), PINCH, HOLD, 0, 1).displacement_m < 1e-3  # so does impratio 10
 
 
-def test_the_fingertip_grasp_survives_the_shake_only_with_both_fixes():
+def test_under_pyramidal_cones_the_fingertip_grasp_survives_the_shake_only_with_both_fixes():
     def outcomes(**params):
-        sc = scene(**params)
+        sc = scene(**{**PYRAMIDAL, **params})
         return [run_trial(sc, PINCH, GoinsProtocol(), t, trial_seed(0, PINCH.id, t)).outcome for t in range(2)]
 
     assert outcomes() == ["success"] * 2

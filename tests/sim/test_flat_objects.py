@@ -1,13 +1,13 @@
 """The CD case, a flat object lying on the table: its sourced size and mass, which BarrettHand
 grasp can span it at all, and that the one that can (a two-finger pinch across its 125 mm side)
-reaches, lifts and holds it still. docs/objects.md, "Flat objects", has the measurements."""
+reaches, lifts and holds it, still and through the shake. docs/objects.md, "Flat objects", has the measurements."""
 
 import numpy as np
 
 from grasplab.geometry import builtin_object
 from grasplab.grasps.sampler import sample_grasps_by_mode
 from grasplab.hands import Grasp, barrett_hand
-from grasplab.sim import GoinsProtocol, Scene, run_trial
+from grasplab.sim import GoinsProtocol, Scene, SceneParams, run_trial
 
 # F1 and F2 opposed at spread pi/2 along the hand's x, laid across the case's 125 mm side (the
 # object's y); approach straight down; F3 folded; palm height where the walk-in of the sampler
@@ -51,6 +51,18 @@ def test_the_centred_pinch_lifts_the_case_and_holds_it_still():
     still = run_trial(scene, CENTRED_PINCH, GoinsProtocol(axes=(), settle_time=1.0), 0, 1)
     assert still.outcome == "success" and still.lifted and still.n_contacts >= 2, still
     assert still.displacement_m < 1e-3, still
+
+
+def test_the_centred_pinch_holds_through_the_shake_under_the_default_contacts():
+    """Elliptic cones at impratio 10 and a 6 ms time constant hold the pinch from the case's
+    10.4 mm edges through the shake; the earlier pyramidal 4 ms / 8 ms model dropped it in every
+    trial (docs/protocols.md, "Contact model")."""
+    def held(params):
+        scene = Scene(barrett_hand(), builtin_object("cd_case"), params)
+        return sum(run_trial(scene, CENTRED_PINCH, GoinsProtocol(), s, s).outcome == "success" for s in range(5))
+
+    assert held(SceneParams()) >= 4  # a good grasp: success rate >= 0.8
+    assert held(SceneParams(cone="pyramidal", impratio=1.0, timestep=0.004, contact_timeconst=0.008)) == 0
 
 
 def test_the_sampler_draws_the_centred_pinch_for_the_case():

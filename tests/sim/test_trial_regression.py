@@ -1,7 +1,9 @@
 """Trials without a pre-grasp (``pregrasp_distance=None``) reproduce, bit for bit, what the
 revision before the pre-grasp existed recorded: every field of each trial's row and the scene's
 final joint positions. So adding the pre-grasp phase changed nothing for a protocol that leaves
-it out.
+it out. The fixture was recorded under the contact model of its revision (pyramidal cones, a
+4 ms step, an 8 ms contact time constant), so the cases run under those settings
+(``FIXTURE_SCENE``), given explicitly.
 
 The cases cover held side grasps, a grasp from above, a Morales trial (its return to place), a
 failing pinch and two grasps that hold in some trials only, with the protocols' placement noise. The fixture
@@ -24,11 +26,12 @@ import pytest
 from grasplab.geometry import builtin_object
 from grasplab.geometry.transforms import quat_from_axis_angle
 from grasplab.hands import Grasp, barrett_hand
-from grasplab.sim import Scene, get_protocol, run_trial, trial_seed
+from grasplab.sim import Scene, SceneParams, get_protocol, run_trial, trial_seed
 
 FIXTURE_PATH = Path(__file__).parent / "fixtures" / "trials_without_pregrasp.json"
 SIDE = quat_from_axis_angle([0, 1, 0], np.pi / 2)  # approach along +x
 DOWN = quat_from_axis_angle([1, 0, 0], np.pi)  # approach along -z
+FIXTURE_SCENE = SceneParams(timestep=0.004, contact_timeconst=0.008, cone="pyramidal", impratio=1.0)
 
 # (protocol, object, grasp id, palm position in the object frame [m], orientation, spread [rad],
 # preshape, trials); the last three grasps are the sampler's soda_can-0, -3 and -5 (seed 123)
@@ -50,7 +53,7 @@ def run_cases() -> dict:
     """Per case, the trials' rows and final joint positions, keyed ``protocol/object/grasp/trial``."""
     hand, out = barrett_hand(), {}
     for protocol, name, gid, pos, quat, spread, preshape, trials in CASES:
-        scene = Scene(hand, builtin_object(name))
+        scene = Scene(hand, builtin_object(name), FIXTURE_SCENE)
         quat = np.asarray(quat, dtype=float) / np.linalg.norm(quat)  # the rounded ones, exactly unit
         grasp = Grasp(gid, name, pos, quat, spread=spread, preshape=preshape)
         for t in range(trials):

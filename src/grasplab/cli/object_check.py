@@ -20,6 +20,7 @@ from grasplab.geometry import BUILTIN_OBJECTS, MESH_SUFFIXES, ObjectModel, get_o
 from grasplab.geometry.check import DecompositionError, decomposition_error, decomposition_findings
 from grasplab.hands import Hand
 from grasplab.hands.fit import ObjectFit, object_fit
+from grasplab.sim import SceneParams
 
 __all__ = ["ObjectCheck", "check_objects", "print_checks"]
 
@@ -60,7 +61,7 @@ def check_objects(names, hand: Hand, mesh_options: dict, resolution: int, sample
         found = decomposition_findings(obj.name, error)
         if found and obj.source != "builtin" and decomposition == "hull":
             found[-1] += " (one hull per body: try --decomposition coacd)"
-        checks.append(ObjectCheck(obj, error, object_fit(obj, hand), tuple(found)))
+        checks.append(ObjectCheck(obj, error, object_fit(obj, hand, SceneParams().timestep), tuple(found)))
     return checks
 
 

@@ -129,18 +129,18 @@ def _carries(model: mujoco.MjModel, joint_body: int, body: int) -> bool:
     return body == joint_body
 
 
-def hand_size(hand: Hand, timestep: float = 0.004) -> HandSize:
+def hand_size(hand: Hand, timestep: float = 0.003) -> HandSize:
     """The hand's opening and tip step (see the module docstring).
 
     Args:
         hand: the hand.
-        timestep: the simulator's physics step [s] (``SceneParams.timestep``, 4 ms by default).
+        timestep: the simulator's physics step [s] (the default is ``SceneParams``'s 3 ms; the simulator's callers pass theirs).
     """
     kin = hand.kinematics()
     return HandSize(_opening(kin, hand), _tip_step(kin, hand, timestep), float(timestep))
 
 
-def object_fit(obj: ObjectModel, hand: Hand, timestep: float = 0.004) -> ObjectFit:
+def object_fit(obj: ObjectModel, hand: Hand, timestep: float = 0.003) -> ObjectFit:
     """Whether ``obj`` is too thin or too large for ``hand`` (see the module docstring).
 
     Too thin: the object's smallest width is under the hand's minimum thickness. Too large:

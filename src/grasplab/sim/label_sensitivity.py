@@ -1,7 +1,7 @@
 """Which simulator settings the shake labels depend on: one setting changed at a time.
 
 A fixed grasp set is run under the default settings and then under each step of
-:data:`PARAMETER_STEPS` (friction, mass, contact softness, timestep, noise, shake magnitude),
+:data:`PARAMETER_STEPS` (friction, mass, contact softness, friction impedance, timestep, noise, shake magnitude),
 with the same trial seeds; each step's success rate and share of good grasps is compared with
 the default's. docs/sim-sensitivity.md has the study on the built-in objects.
 """
@@ -36,9 +36,10 @@ class Step:
 PARAMETER_STEPS: tuple[Step, ...] = (
     Step("friction", 0.5, "pad friction x0.5"), Step("friction", 1.5, "pad friction x1.5"),
     Step("mass", 0.5, "object mass x0.5"), Step("mass", 2.0, "object mass x2"),
+    Step("contact_timeconst", 0.009, "contact time constant 9 ms (softer)"),
     Step("contact_timeconst", 0.012, "contact time constant 12 ms (softer)"),
-    Step("contact_timeconst", 0.016, "contact time constant 16 ms (softer)"),
-    Step("timestep", 0.002, "timestep 2 ms"), Step("timestep", 0.005, "timestep 5 ms (time constant 10 ms)"),
+    Step("impratio", 1.0, "impratio 1 (friction as soft as the normal)"), Step("impratio", 30.0, "impratio 30"),
+    Step("timestep", 0.0015, "timestep 1.5 ms"), Step("timestep", 0.004, "timestep 4 ms (time constant 8 ms)"),
     Step("noise", 0.0, "no placement/friction/mass noise"), Step("noise", 2.0, "noise x2"),
     Step("shake", 0.5, "shake velocity and acceleration x0.5"), Step("shake", 1.5, "shake x1.5"),
 )
@@ -57,6 +58,8 @@ def _setup(step: Step | None, hand: Hand, obj: ObjectModel, base: GoinsProtocol)
         o = dataclasses.replace(obj, mass=obj.mass * v, inertia=obj.inertia * v)
     elif step.parameter == "contact_timeconst":
         params = SceneParams(contact_timeconst=v)
+    elif step.parameter == "impratio":
+        params = SceneParams(impratio=v)
     elif step.parameter == "timestep":
         params = SceneParams(timestep=v, contact_timeconst=max(SceneParams().contact_timeconst, 2 * v))
     elif step.parameter == "noise":

@@ -37,7 +37,9 @@ class SceneParams:
     """Simulation settings.
 
     Attributes:
-        timestep: [s].
+        timestep: [s]. 3 ms, with a 6 ms ``contact_timeconst`` and elliptic cones at ``impratio``
+            10: the labels of sampled grasps are converged there and were not at the 4 ms,
+            8 ms, pyramidal setting before it (docs/protocols.md, "Contact model").
         wrist_offset: wrist centre to palm face along -approach [m] (WAM wrist to palm).
         arm_kp: slide servo stiffness [N/m]. wrist_kp: hinge servo stiffness [N m/rad].
         contact_timeconst: solref time constant of hand and object contacts [s].
@@ -61,16 +63,16 @@ class SceneParams:
             protocol's profile (docs/protocols.md, "Set-point staircase").
     """
 
-    timestep: float = 0.004
+    timestep: float = 0.003
     wrist_offset: float = 0.12
     arm_kp: float = 2.0e4
     wrist_kp: float = 400.0
-    contact_timeconst: float = 0.008
+    contact_timeconst: float = 0.006
     condim: int | None = None
     torsional_friction: float = 0.002
     table_friction: float = 0.5
-    cone: str = "pyramidal"
-    impratio: float = 1.0
+    cone: str = "elliptic"
+    impratio: float = 10.0
     iterations: int = 20
     control_steps: int = 5
     islands: bool = False
