@@ -1,6 +1,8 @@
 """The grasp sampler's walk-in and its guarantees, checked against MuJoCo's own queries at real
 placements of the hand (kinematics per pose) and against the table plane's geometry."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -253,3 +255,53 @@ def test_the_cd_case_gets_level_centred_pinches_and_every_grasp_stays_clear(hand
         o, t, _ = _pair_distances(ag)
         assert min(o, t) >= MIN, (g.id, o, t)
         assert _table_gap_by_geometry(ag) >= MIN - 1e-9, g.id
+
+
+def _open_box(inner: float = 0.08, wall: float = 0.01) -> trimesh.Trimesh:
+    """A cup: a floor and four walls, each a closed box, the top open (a hollow shell)."""
+    h, w = inner + wall, inner + 2 * wall
+    slabs = [trimesh.creation.box((w, w, wall), trimesh.transformations.translation_matrix((0, 0, wall / 2)))]
+    for x, y, ex, ey in ((1, 0, wall, w), (-1, 0, wall, w), (0, 1, w, wall), (0, -1, w, wall)):
+        c = (x * (inner + wall) / 2, y * (inner + wall) / 2, wall + inner / 2)
+        slabs.append(trimesh.creation.box((ex, ey, inner), trimesh.transformations.translation_matrix(c)))
+    return trimesh.util.concatenate(slabs)
+
+
+def test_ray_hits_is_the_closed_form_on_a_box():
+    box = trimesh.creation.box((0.1, 0.1, 0.1))
+    obj = dataclasses.replace(builtin_object("cracker_box"), vertices=box.vertices, faces=box.faces)
+    lines = S._Lines(obj, box, np.array([0.0, 0.0, 1.0]))
+    assert lines._ray_hits(np.zeros(3), np.array([0.0, 0.0, 1.0]))  # from inside: the top face
+    assert lines._ray_hits(np.array([0.0, 0.0, -0.2]), np.array([0.0, 0.0, 1.0]))  # through it from below
+    assert not lines._ray_hits(np.array([0.0, 0.0, 0.2]), np.array([0.0, 0.0, 1.0]))  # away from it
+    assert not lines._ray_hits(np.array([0.0, 0.06, -0.2]), np.array([0.0, 0.0, 1.0]))  # past its side
+
+
+def test_surface_aims_avoid_the_inside_of_a_hollow_shell():
+    """Most of a cup's inner wall area faces another wall; the sampler's surface aims are drawn again while their
+    outward normal meets the object, so nearly none is on an inside face."""
+    cup = _open_box()
+    obj = dataclasses.replace(builtin_object("cracker_box"), vertices=cup.vertices, faces=cup.faces)
+    lines = S._Lines(obj, cup, np.array([0.0, 0.0, 1.0]))
+    normals = lines.normals
+    hidden = lambda pt, face: lines.hidden(pt, normals[face])  # noqa: E731
+    raw = np.mean([hidden(*lines.surface_point(s)) for s in range(300)])
+    assert raw > 0.3
+    rng, aims = np.random.default_rng(0), []
+    while len(aims) < 300:
+        pt, a, kind = lines.draw(rng)
+        if kind == "surface":
+            aims.append((pt, a))
+    x, y, z = np.abs(np.array([p for p, _ in aims])).T
+    on_wall = lambda u, v: np.isclose(u, 0.04, atol=1e-9) & (v <= 0.04 + 1e-9)  # noqa: E731
+    inner_wall = (on_wall(x, y) | on_wall(y, x)) & (z > 0.01)
+    assert inner_wall.mean() < 0.02, inner_wall.mean()
+
+
+def test_the_hull_shortcut_agrees_with_the_ray_cast():
+    obj = builtin_object("pitcher")
+    lines = S._Lines(obj, obj.mesh, np.array([0.0, 0.0, 1.0]))
+    for seed in range(200):
+        pt, face = lines.surface_point(seed)
+        n = lines.normals[face]
+        assert lines.hidden(pt, n) == lines._ray_hits(pt + 1e-4 * n, n), seed

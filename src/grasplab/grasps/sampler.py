@@ -5,7 +5,9 @@ handles and stems). :func:`sample_grasps` draws grasps of that kind at random; e
 distribution is in ``SAMPLER_SETTINGS`` and described in docs/protocols.md ("Grasp sampler"):
 
 * approach line: toward a surface point along its tilted inward normal (p = 0.6), toward the
-  centre of mass from the side (0.2) or from above (0.2);
+  centre of mass from the side (0.2) or from above (0.2); a surface point is one seen from
+  outside along its normal (drawn again, up to 10 times, while that ray meets the object: the
+  inside walls of a hollow shell, a handle's face turned to the body);
 * roll about the approach: across the object's narrowest width plus noise (p = 0.8), else
   uniform; spread: half-normal, clipped to [0, pi / 2];
 * a grasp mode (``MODE_SHARES``, user-settable): ``power`` (palm walks in to the object,
@@ -56,6 +58,9 @@ MODE_SHARES = {"power": 0.6, "precision": 0.25, "pinch": 0.15}
 """Default share of each grasp mode (docs/protocols.md, "Grasp sampler": why these)."""
 _PRECISION_SPREAD_RAD = float(np.pi / 3)
 _PINCH_SPREAD_RAD = float(np.pi / 2)
+_HIDDEN_REDRAWS = 10
+"""Surface points drawn again, at most, while the last one's outward normal meets the object
+(the inside of a hollow shell, a handle's inner face turned to the body)."""
 
 
 # The draws below work on 3-vectors as tuples of floats: a candidate costs tens of small vector
@@ -150,6 +155,8 @@ class _Lines:
         self.h = _perp(self.up)
         self.k = _cross(self.up, self.h)
         self._level = None
+        self.convex = bool(mesh.is_convex)  # every point of a convex surface is seen from outside
+        self._hull = None
 
     def surface_point(self, seed: int) -> tuple[np.ndarray, int]:
         """(point (3,), face index) of ``sample_surface(mesh, 1, seed=seed)``."""
@@ -166,6 +173,10 @@ class _Lines:
         r = rng.uniform()
         if r < _S["p_surface"]:
             pt, face = self.surface_point(int(rng.integers(2**31)))
+            for _ in range(0 if self.convex else _HIDDEN_REDRAWS):  # people aim at what they see from outside
+                if not self.hidden(pt, self.normals[face]):
+                    break
+                pt, face = self.surface_point(int(rng.integers(2**31)))
             return pt, _tilt(tuple((-self.normals[face]).tolist()), _S["surface_tilt_deg"], rng), "surface"
         offs = rng.normal(0.0, _S["aim_offset_frac"], 3) * self.size
         aim = self.com + self.axes @ offs
@@ -206,6 +217,31 @@ class _Lines:
             roll = math.atan2(-float(np.dot(across, u)), float(np.dot(across, v)))
             self._level = (aim, a, roll)
         return self._level
+
+    def hidden(self, pt: np.ndarray, n: np.ndarray) -> bool:
+        """Whether the ray from surface point ``pt`` along its outward normal ``n`` meets the
+        object again. A point on a face of the convex hull whose normal leaves that face is
+        seen at once (the ray leaves the hull); only the others cost a ray cast."""
+        if self._hull is None:
+            self._hull = ConvexHull(self.vertices).equations
+        on_hull = np.abs(self._hull[:, :3] @ pt + self._hull[:, 3]) < 1e-7
+        if (on_hull & (self._hull[:, :3] @ n > 0.0)).any():
+            return False
+        return self._ray_hits(pt + 1e-4 * n, n)
+
+    def _ray_hits(self, p: np.ndarray, d: np.ndarray) -> bool:
+        """Whether the ray p + t d, t > 0, meets a face of the mesh (Moller-Trumbore over all faces)."""
+        e1, e2 = self.edges[:, 0], self.edges[:, 1]
+        pv = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, pv)
+        ok = np.abs(det) > 1e-12
+        inv = np.divide(1.0, det, out=np.zeros_like(det), where=ok)
+        tv = p - self.origins
+        u = np.einsum("ij,ij->i", tv, pv) * inv
+        qv = np.cross(tv, e1)
+        w = (qv @ d) * inv
+        t = np.einsum("ij,ij->i", e2, qv) * inv
+        return bool((ok & (u >= 0) & (w >= 0) & (u + w <= 1) & (t > 1e-9)).any())
 
     def narrow_roll(self, a) -> float:
         """Roll about ``a`` that puts the hand's y axis (finger-thumb direction of the
