@@ -20,6 +20,7 @@ from grasplab.experiments.goins.report import PAPER_OBJECT
 from grasplab.geometry import BUILTIN_OBJECTS, ObjectModel, builtin_object
 from grasplab.grasps import SAMPLER_SETTINGS
 from grasplab.hands import Grasp, Hand, barrett_hand, read_grasps
+from grasplab.sim import SceneParams
 from grasplab.util import atomic_write
 
 __all__ = ["FULL_IMPROVE", "QUICK", "StudyPlan", "grasp_counts", "load_design", "open_folder", "plan_study"]
@@ -145,7 +146,8 @@ def plan_study(*, quick: bool = False, seed: int = 0, grasps: int | None = None,
     hand = barrett_hand()
     settings = {"quick": quick, "seed": seed, "objects": list(objects), "grasps_per_object": counts,
                 "trials": trials, "repeats": repeats, "curve_repeats": curve_repeats, "workers": workers,
-                "hand": hand.name, "protocol": "goins", "label_threshold": 0.8, "curve_metric": "grasp_energy"}
+                "hand": hand.name, "protocol": "goins", "label_threshold": 0.8, "curve_metric": "grasp_energy",
+                "scene": SceneParams().to_dict()}  # so a resume refuses trials of another contact model
     if improve:
         size = QUICK if quick else FULL_IMPROVE
         settings["improvement"] = {"seeds": improve_seeds or size["improve_seeds"],

@@ -46,7 +46,7 @@ from grasplab.hands.fingertips import with_fingertip_friction
 from grasplab.learn.ordinal import TunedVotingKNN, zscore
 from grasplab.perception.camera import Camera, Presentation, raycast_view
 from grasplab.search.explore import ExplorationSettings, exploration_study
-from grasplab.sim import MoralesProtocol, read_results, simulate
+from grasplab.sim import MoralesProtocol, SceneParams, read_results, simulate
 from grasplab.util import Progress, atomic_write, write_json
 
 __all__ = ["FEATURES", "condition_object", "representative", "reproduce_morales", "slug"]
@@ -196,9 +196,10 @@ def reproduce_morales(out_dir: str | Path, *, objects: tuple, quick: bool = Fals
     out = Path(out_dir)
     runner = StageRunner(out, resume=resume, progress=progress)
     settings_path = out / "settings.json"
-    if resume and settings_path.exists() and json.loads(settings_path.read_text()) != plan.to_dict():
+    settings = {**plan.to_dict(), "scene": SceneParams().to_dict()}  # another contact model is another run
+    if resume and settings_path.exists() and json.loads(settings_path.read_text()) != settings:
         raise GraspLabError(f"{str(out)!r} holds a run with other settings; use a new folder or the same options")
-    write_json(settings_path, plan.to_dict())
+    write_json(settings_path, settings)
     csv_load = lambda p: pd.read_csv(p, dtype={"grasp_id": str, "grip_id": str})  # noqa: E731
     csv_write = lambda df, p: df.to_csv(p, index=False)  # noqa: E731
     configs = runner.run("synthesize", lambda: _synthesize(plan), cache="configurations.csv", load=csv_load,
