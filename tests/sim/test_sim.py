@@ -48,7 +48,7 @@ def test_low_friction_pinch_on_heavy_pitcher_fails():
     # (At 2 kg it is not friction: the grasp pivots out at any friction.) The light, empty
     # pitcher with rubber pads holds through the shake.
     q = quat_mul(quat_from_axis_angle([1, 0, 0], -np.pi / 2), quat_from_axis_angle([0, 1, 0], -np.pi / 2))
-    g = Grasp("pinch", "pitcher", [0.1325 + 0.005, 0.0, 0.14], q)
+    g = Grasp("pinch", "pitcher", [0.1045 + 0.005, 0.0, 0.14], q)  # 5 mm off the grip's outer face
     base = builtin_object("pitcher")
     heavy = Scene(parallel_jaw(), dataclasses.replace(base, mass=1.0, inertia=base.inertia * (1.0 / base.mass)))
     slippery = run(heavy, g, GoinsProtocol(friction=0.1), 2)

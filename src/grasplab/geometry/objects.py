@@ -31,13 +31,15 @@ class _Spec:
 
 def _pitcher() -> Solid:
     body = revolve([(0.056, 0.0), (0.062, 0.03), (0.062, 0.228), (0.060, 0.254)])
-    # D-shaped handle on +x: two arms and a grip bar of 25 x 15 mm section; corners overlap a
+    # handle and spout as measured on PitcherAssm.STL (docs/objects.md, "The pitcher's handle"):
+    # a grip of 9 x 26 mm section 34 mm out from the body (the CAD's gap is 31-37 mm), from
+    # 111 to 213 mm up, on two arms; a 19 x 16 mm spout at the rim opposite. Corners overlap a
     # few millimetres (the mass error is < 1 %).
-    n = (1.0, 0.0, 0.0)
-    upper = bar((0.058, 0.0, 0.205), (0.1325, 0.0, 0.205), 0.025, 0.015, normal=(0, 0, 1))
-    lower = bar((0.058, 0.0, 0.075), (0.1325, 0.0, 0.075), 0.025, 0.015, normal=(0, 0, 1))
-    grip = bar((0.125, 0.0, 0.0825), (0.125, 0.0, 0.1975), 0.025, 0.015, normal=n)
-    return union(body, upper, lower, grip)
+    upper = bar((0.058, 0.0, 0.2085), (0.1045, 0.0, 0.2085), 0.026, 0.009, normal=(0, 0, 1))
+    lower = bar((0.058, 0.0, 0.1155), (0.1045, 0.0, 0.1155), 0.026, 0.009, normal=(0, 0, 1))
+    grip = bar((0.100, 0.0, 0.111), (0.100, 0.0, 0.213), 0.026, 0.009, normal=(1, 0, 0))
+    spout = bar((-0.058, 0.0, 0.226), (-0.085, 0.0, 0.226), 0.019, 0.016, normal=(0, 0, 1))
+    return union(body, upper, lower, grip, spout)
 
 
 def _water_bottle() -> Solid:
@@ -83,7 +85,7 @@ def _cd_case() -> Solid:
 
 
 _SPECS: dict[str, _Spec] = {
-    "pitcher": _Spec(_pitcher, 0.34, 0.4, "plastic pitcher, 124 mm body, D handle, 254 mm tall, empty"),
+    "pitcher": _Spec(_pitcher, 0.34, 0.4, "plastic pitcher, 124 mm body, D handle, spout, 254 mm tall, empty"),
     "water_bottle": _Spec(_water_bottle, 0.52, 0.4, "0.5 l PET water bottle, full"),
     "cracker_box": _Spec(_cracker_box, 0.15, 0.5, "cracker box 158 x 60 x 210 mm, foam-filled"),
     "soap_dispenser": _Spec(_soap_dispenser, 0.30, 0.4, "pump soap dispenser, 250 ml, pump head"),
