@@ -56,10 +56,8 @@ def _setup(step: Step | None, hand: Hand, obj: ObjectModel, base: GoinsProtocol)
         proto = dataclasses.replace(base, friction=hand.pad_friction * v)
     elif step.parameter == "mass":
         o = dataclasses.replace(obj, mass=obj.mass * v, inertia=obj.inertia * v)
-    elif step.parameter == "contact_timeconst":
-        params = SceneParams(contact_timeconst=v)
-    elif step.parameter == "impratio":
-        params = SceneParams(impratio=v)
+    elif step.parameter in ("contact_timeconst", "impratio"):  # a SceneParams field of that name
+        params = SceneParams(**{step.parameter: v})
     elif step.parameter == "timestep":
         params = SceneParams(timestep=v, contact_timeconst=max(SceneParams().contact_timeconst, 2 * v))
     elif step.parameter == "noise":
